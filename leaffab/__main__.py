@@ -1,0 +1,3 @@
+from leaffab.cli import main
+
+raise SystemExit(main())

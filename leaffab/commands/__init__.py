@@ -1,0 +1,1 @@
+"""One module per ``leaffab`` subcommand; see :mod:`leaffab.cli`."""

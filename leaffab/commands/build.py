@@ -1,0 +1,27 @@
+"""``leaffab build``: everything for one design in one folder."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from leaffab.commands import common
+
+HELP = "build everything for a design into one folder (crease pattern FOLD and SVG)"
+
+
+def register(sub) -> None:
+    p = sub.add_parser("build", help=HELP, description=HELP + ".")
+    common.add_design_argument(p, optional=True)
+    p.add_argument("-o", "--output", default="leaffab-out", metavar="OUTDIR",
+                   help="output folder (default: ./leaffab-out)")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from leaffab.build import build
+
+    design = common.load(args)
+    written = build(design, Path(args.output), protect=common.inputs(args))
+    for path in written:
+        print(path)
+    return 0

@@ -1,0 +1,326 @@
+"""Load, validate and write design files (TOML) against :mod:`leaffab.design.schema`.
+
+Every problem is a :class:`~leaffab.errors.LeaffabError` whose one-line message names the file,
+the section and the key.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from leaffab.design.model import (
+    BallSpec,
+    CalibrationSpec,
+    CombSpec,
+    CreaseSpec,
+    Design,
+    FabricationSpec,
+    LayerSpec,
+    PatternSpec,
+    PetSpec,
+)
+from leaffab.design.schema import CREASE_TYPES, REQUIRED, SECTIONS, SECTIONS_BY_NAME, Key, Section
+from leaffab.errors import LeaffabError
+
+
+def load_design(path: str | Path) -> Design:
+    """Read and validate a design file.
+
+    Examples
+    --------
+    >>> from leaffab.resources import template_path
+    >>> d = load_design(template_path("paper-prototype"))
+    >>> (d.pattern.n_cell, d.pattern.L1_mm, d.pattern.L2_mm)
+    (5, 70.0, 30.0)
+    """
+    p = Path(path)
+    if not p.exists():
+        raise LeaffabError(f"{p}: design file does not exist")
+    if p.is_dir():
+        raise LeaffabError(f"{p}: is a folder, expected a design file (.toml)")
+    try:
+        raw = p.read_bytes()
+    except OSError as exc:
+        raise LeaffabError(f"{p}: cannot read: {exc.strerror}") from None
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise LeaffabError(f"{p}: not a TOML file (not UTF-8 text)") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise LeaffabError(f"{p}: not a valid TOML file: {exc}") from None
+    return design_from_dict(data, source=p)
+
+
+def _where(source: Path | None) -> str:
+    return str(source) if source is not None else "<design>"
+
+
+def _check_value(key: Key, value: Any, where: str) -> Any:
+    """Type- and range-check one value; returns it normalised (floats as float, lists as tuples)."""
+
+    def fail(msg: str) -> LeaffabError:
+        return LeaffabError(f"{where} {key.name}: {msg}")
+
+    def number(v: Any, kind: str) -> float | int:
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            return None
+        if kind == "int":
+            return v if isinstance(v, int) else None
+        if not math.isfinite(v):
+            return None
+        return float(v)
+
+    if key.kind in ("int", "float"):
+        v = number(value, key.kind)
+        if v is None:
+            expected = "an integer" if key.kind == "int" else "a finite number"
+            raise fail(f"expected {expected}{' in ' + key.unit if key.unit else ''}, got {value!r}")
+        _check_range(key, v, fail)
+        return v
+    if key.kind == "float_pair":
+        if not isinstance(value, list) or len(value) != 2:
+            raise fail(f"expected a list of two numbers in {key.unit}, got {value!r}")
+        out = []
+        for item in value:
+            v = number(item, "float")
+            if v is None:
+                raise fail(f"expected a list of two numbers in {key.unit}, got {value!r}")
+            _check_range(key, v, fail)
+            out.append(v)
+        return tuple(out)
+    if key.kind in ("str", "path"):
+        if not isinstance(value, str):
+            raise fail(f"expected a string, got {value!r}")
+        if key.choices and value not in key.choices:
+            raise fail(f"{value!r} is not one of {', '.join(key.choices)}")
+        if key.kind == "path" and not value.strip():
+            raise fail("expected a file path, got an empty string")
+        return value
+    if key.kind == "str_list":
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise fail(f"expected a list of strings, got {value!r}")
+        for v in value:
+            if key.choices and v not in key.choices:
+                raise fail(f"{v!r} is not one of {', '.join(key.choices)}")
+        if len(set(value)) != len(value):
+            raise fail(f"lists an entry twice: {value!r}")
+        return tuple(value)
+    raise AssertionError(f"unknown key kind {key.kind}")
+
+
+def _check_range(key: Key, v: float, fail) -> None:
+    unit = f" {key.unit}" if key.unit else ""
+    if key.minimum is not None:
+        if v < key.minimum or (key.minimum_exclusive and v == key.minimum):
+            op = ">" if key.minimum_exclusive else ">="
+            raise fail(f"must be {op} {key.minimum:g}{unit}, got {v:g}")
+    if key.maximum is not None:
+        if v > key.maximum or (key.maximum_exclusive and v == key.maximum):
+            op = "<" if key.maximum_exclusive else "<="
+            raise fail(f"must be {op} {key.maximum:g}{unit}, got {v:g}")
+
+
+def _read_table(section: Section, table: Any, where: str, *, use_defaults: bool) -> dict[str, Any]:
+    if not isinstance(table, dict):
+        raise LeaffabError(f"{where}: expected a table, got {table!r}")
+    known = {k.name for k in section.keys}
+    for name in table:
+        if name not in known and not (isinstance(table[name], dict) and f"{section.name}.{name}" in SECTIONS_BY_NAME):
+            raise LeaffabError(
+                f"{where}: unknown key {name!r} (expected one of: {', '.join(sorted(known))})"
+            )
+    out: dict[str, Any] = {}
+    for k in section.keys:
+        if k.name in table:
+            out[k.name] = _check_value(k, table[k.name], where)
+        elif k.default is REQUIRED:
+            raise LeaffabError(f"{where}: missing required key {k.name!r}")
+        else:
+            out[k.name] = k.default if use_defaults else None
+    return out
+
+
+def _defaults(section: Section) -> dict[str, Any]:
+    return {k.name: k.default for k in section.keys}
+
+
+def _lookup(data: dict, dotted: str) -> Any:
+    node: Any = data
+    for part in dotted.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return None
+        node = node[part]
+    return node
+
+
+def _check_unknown_sections(data: dict, where: str) -> None:
+    top = {name.split(".")[0] for name in SECTIONS_BY_NAME}
+    for name, value in data.items():
+        if name not in top:
+            raise LeaffabError(f"{where}: unknown section [{name}] (expected one of: {', '.join(sorted(top))})")
+        if name == "creases":
+            if not isinstance(value, dict):
+                raise LeaffabError(f"{where}: [creases] must hold the tables [creases.main], [creases.sub], [creases.boundary]")
+            for sub in value:
+                if sub not in CREASE_TYPES:
+                    raise LeaffabError(
+                        f"{where}: unknown section [creases.{sub}] (expected one of: "
+                        + ", ".join(f"creases.{c}" for c in CREASE_TYPES) + ")"
+                    )
+
+
+def _crease(section: Section, table: Any, where: str) -> CreaseSpec:
+    if table is None:
+        vals = _defaults(section)
+    else:
+        vals = _read_table(section, table, where, use_defaults=False)
+        n_given = sum(vals[k] is not None for k in ("kappa", "kappa_per_width"))
+        if n_given != 1:
+            raise LeaffabError(
+                f"{where}: give exactly one of 'kappa' (N*mm/rad) and 'kappa_per_width' (N*mm/rad/mm)"
+                + (", not both" if n_given == 2 else "")
+            )
+        if vals["rest_angle_deg"] is None and section.name != "creases.sub":
+            raise LeaffabError(f"{where}: missing required key 'rest_angle_deg'")
+    return CreaseSpec(vals["kappa"], vals["kappa_per_width"], vals["rest_angle_deg"])
+
+
+def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
+    """Validate a parsed design (as :func:`tomllib.loads` returns it) and build a :class:`Design`.
+
+    Relative paths (``[calibration].data``) are resolved against ``source``'s folder, or the
+    working directory when ``source`` is None.
+    """
+    where = _where(source)
+    _check_unknown_sections(data, where)
+
+    def table(name: str) -> tuple[Section, Any, str]:
+        s = SECTIONS_BY_NAME[name]
+        return s, _lookup(data, name), f"{where}: [{name}]"
+
+    s, t, w = table("pattern")
+    if t is None:
+        raise LeaffabError(f"{where}: missing required section [pattern]")
+    pv = _read_table(s, t, w, use_defaults=True)
+    pattern = PatternSpec(pv["n_cell"], pv["L1_mm"], pv["L2_mm"], pv["outer_length_mm"] or pv["L1_mm"])
+
+    def simple(name: str) -> dict[str, Any]:
+        s, t, w = table(name)
+        return _defaults(s) if t is None else _read_table(s, t, w, use_defaults=True)
+
+    meta = simple("design")
+    creases = {}
+    for c in CREASE_TYPES:
+        s, t, w = table(f"creases.{c}")
+        creases[c] = _crease(s, t, w)
+
+    pet = PetSpec(**simple("pet"))
+    ball = BallSpec(**simple("ball"))
+    fab = simple("fabrication")
+    comb = CombSpec(**simple("fabrication.comb"))
+    fabrication = FabricationSpec(fab["kerf_mm"], fab["sheet_mm"], fab["fold_margin_deg"], comb)
+
+    s = SECTIONS_BY_NAME["layers"]
+    raw_layers = data.get("layers")
+    if raw_layers is None:
+        layers = tuple(LayerSpec(**d) for d in s.defaults)
+    else:
+        if not isinstance(raw_layers, list) or not raw_layers:
+            raise LeaffabError(f"{where}: [[layers]] must be a non-empty array of tables")
+        layers = tuple(
+            LayerSpec(**_read_table(s, t, f"{where}: [[layers]] #{i + 1}", use_defaults=True))
+            for i, t in enumerate(raw_layers)
+        )
+        names = [layer.name for layer in layers]
+        for name in names:
+            if names.count(name) > 1:
+                raise LeaffabError(f"{where}: [[layers]] name {name!r} is used twice")
+            if not name or any(ch in name for ch in '/\\:*?"<>|') or name.startswith("."):
+                raise LeaffabError(f"{where}: [[layers]] name {name!r} is not usable as a file name")
+
+    calibration = None
+    s, t, w = table("calibration")
+    if t is not None:
+        cv = _read_table(s, t, w, use_defaults=True)
+        base = source.parent if source is not None else Path.cwd()
+        cv["data"] = (base / cv["data"]).resolve() if not Path(cv["data"]).is_absolute() else Path(cv["data"])
+        calibration = CalibrationSpec(**cv)
+
+    name = meta["name"] or (source.stem if source is not None else "design")
+    return Design(
+        name=name,
+        description=meta["description"],
+        pattern=pattern,
+        creases=creases,
+        pet=pet,
+        ball=ball,
+        fabrication=fabrication,
+        layers=layers,
+        calibration=calibration,
+        source=source,
+    )
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, (str, Path)):
+        s = str(v).replace("\\", "\\\\").replace('"', '\\"')
+        return f'"{s}"'
+    if isinstance(v, (tuple, list)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(type(v))
+
+
+def dump_design(design: Design) -> str:
+    """The design as a complete TOML file that :func:`load_design` reads back to an equal design.
+
+    Every value is written out, defaults included, so the file documents exactly what was used.
+    A calibration data path is written absolute.
+    """
+    lines = [f"# leaffab design {design.name!r}, written by leaffab", ""]
+
+    def emit(header: str, values: dict[str, Any]) -> None:
+        lines.append(header)
+        for k, v in values.items():
+            if v is not None:
+                lines.append(f"{k} = {_toml_value(v)}")
+        lines.append("")
+
+    emit("[design]", {"name": design.name, "description": design.description})
+    p = design.pattern
+    emit("[pattern]", {"n_cell": p.n_cell, "L1_mm": p.L1_mm, "L2_mm": p.L2_mm, "outer_length_mm": p.outer_length_mm})
+    for c in CREASE_TYPES:
+        cs = design.creases[c]
+        emit(f"[creases.{c}]", {"kappa": cs.kappa, "kappa_per_width": cs.kappa_per_width, "rest_angle_deg": cs.rest_angle_deg})
+    pet = design.pet
+    emit("[pet]", {"creases": list(pet.creases), "cut_length_mm": pet.cut_length_mm, "gap_mm": pet.gap_mm,
+                   "clearance_mm": pet.clearance_mm, "strip_width_mm": pet.strip_width_mm})
+    emit("[ball]", {"mass_g": design.ball.mass_g, "radius_mm": design.ball.radius_mm})
+    f = design.fabrication
+    emit("[fabrication]", {"kerf_mm": f.kerf_mm, "sheet_mm": list(f.sheet_mm), "fold_margin_deg": f.fold_margin_deg})
+    emit("[fabrication.comb]", {"tooth_pitch_mm": f.comb.tooth_pitch_mm, "tooth_depth_mm": f.comb.tooth_depth_mm,
+                                "side_clearance_mm": f.comb.side_clearance_mm})
+    for layer in design.layers:
+        emit("[[layers]]", {"name": layer.name, "material": layer.material, "thickness_mm": layer.thickness_mm,
+                            "role": layer.role})
+    if design.calibration is not None:
+        cal = design.calibration
+        emit("[calibration]", {key.name: getattr(cal, key.name) for key in SECTIONS_BY_NAME["calibration"].keys})
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def with_pet_gap(design: Design, gap_mm: float) -> Design:
+    """A copy of ``design`` with another PET bridge length (used by tuning)."""
+    return replace(design, pet=replace(design.pet, gap_mm=float(gap_mm)))
+
+
+__all__ = ["SECTIONS", "design_from_dict", "dump_design", "load_design", "with_pet_gap"]

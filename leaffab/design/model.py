@@ -1,0 +1,134 @@
+"""Frozen, typed design objects returned by the loader. Lengths in mm, angles in degrees (as in
+the file); each object offers radians where physics code needs them."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+@dataclass(frozen=True)
+class PatternSpec:
+    """``[pattern]``: the leaf-out geometry (DESIGN-NOTES section 2)."""
+
+    n_cell: int
+    L1_mm: float
+    L2_mm: float
+    outer_length_mm: float
+
+    @property
+    def alpha_rad(self) -> float:
+        """Central angle alpha = pi / n_cell."""
+        return math.pi / self.n_cell
+
+
+@dataclass(frozen=True)
+class CreaseSpec:
+    """``[creases.X]``: exactly one of ``kappa`` (N mm/rad) and ``kappa_per_width``
+    (N mm/rad per mm of effective width) is set; ``rest_angle_deg`` is None only for ``sub``,
+    meaning "from the Miura vertex at the main rest angle" (DESIGN-NOTES section 5)."""
+
+    kappa: float | None
+    kappa_per_width: float | None
+    rest_angle_deg: float | None
+
+    @property
+    def rest_angle_rad(self) -> float | None:
+        return None if self.rest_angle_deg is None else math.radians(self.rest_angle_deg)
+
+
+@dataclass(frozen=True)
+class PetSpec:
+    """``[pet]``: perforated PET strips (DESIGN-NOTES section 6)."""
+
+    creases: tuple[str, ...]
+    cut_length_mm: float
+    gap_mm: float
+    clearance_mm: float
+    strip_width_mm: float
+
+
+@dataclass(frozen=True)
+class BallSpec:
+    """``[ball]``: the dropped object."""
+
+    mass_g: float
+    radius_mm: float
+
+    @property
+    def mass_kg(self) -> float:
+        return self.mass_g / 1000.0
+
+
+@dataclass(frozen=True)
+class CombSpec:
+    """``[fabrication.comb]``: tooth sizes of the paper comb creases."""
+
+    tooth_pitch_mm: float
+    tooth_depth_mm: float
+    side_clearance_mm: float
+
+
+@dataclass(frozen=True)
+class FabricationSpec:
+    """``[fabrication]``: laser cutting settings."""
+
+    kerf_mm: float
+    sheet_mm: tuple[float, float]
+    fold_margin_deg: float
+    comb: CombSpec
+
+
+@dataclass(frozen=True)
+class LayerSpec:
+    """One ``[[layers]]`` entry; the stack is bottom to top."""
+
+    name: str
+    material: str
+    thickness_mm: float
+    role: str
+
+
+@dataclass(frozen=True)
+class CalibrationSpec:
+    """``[calibration]``: cyclic single-crease test data; ``data`` is resolved against the design
+    file's folder."""
+
+    data: Path
+    width_mm: float
+    flap_length_mm: float | None = None
+    initial_angle_deg: float | None = None
+    displacement_col: str | None = None
+    force_col: str | None = None
+    cycle_col: str | None = None
+    angle_col: str | None = None
+    moment_col: str | None = None
+
+
+@dataclass(frozen=True)
+class Design:
+    """A validated design. ``source`` is the file it came from (None for an in-memory design)."""
+
+    name: str
+    description: str
+    pattern: PatternSpec
+    creases: dict[str, CreaseSpec] = field(hash=False)
+    pet: PetSpec
+    ball: BallSpec
+    fabrication: FabricationSpec
+    layers: tuple[LayerSpec, ...]
+    calibration: CalibrationSpec | None = None
+    source: Path | None = None
+
+    @property
+    def main(self) -> CreaseSpec:
+        return self.creases["main"]
+
+    @property
+    def sub(self) -> CreaseSpec:
+        return self.creases["sub"]
+
+    @property
+    def boundary(self) -> CreaseSpec:
+        return self.creases["boundary"]

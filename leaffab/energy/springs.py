@@ -1,0 +1,133 @@
+"""Crease springs of a design (DESIGN-NOTES section 5): stiffness and rest angle of each of the 5n
+creases, and the energy ``E = 1/2 sum_j k_j (rho_j - rest_j)^2`` (paper eq. energy).
+
+Stiffness in N mm/rad, angles in radians, energies returned in J (1 N mm = 1 mJ).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from leaffab.energy.perforation import Perforation, crease_perforation
+from leaffab.kinematics.miura import outer_angle, sub_angle
+
+CREASE_ROLES = ("main_inner", "main_outer", "sub", "boundary")
+_SECTION = {"main_inner": "main", "main_outer": "main", "sub": "sub", "boundary": "boundary"}
+
+
+@dataclass(frozen=True, eq=False)
+class CreaseSprings:
+    """One linear torsion spring per crease, in the pattern's crease order.
+
+    Attributes
+    ----------
+    edges
+        Pattern edge index of each crease (5n).
+    roles, cells
+        Role and cell number (1..n) of each crease.
+    k_Nmm_per_rad
+        Spring constants.
+    rest_rad
+        Rest fold angles.
+    w_eff_mm
+        Effective width: the crease length, or for a PET crease its covered length less its cuts.
+    perforations
+        Crease index -> :class:`~leaffab.energy.perforation.Perforation` for each PET crease.
+    """
+
+    edges: np.ndarray
+    roles: tuple[str, ...]
+    cells: tuple[int, ...]
+    k_Nmm_per_rad: np.ndarray
+    rest_rad: np.ndarray
+    w_eff_mm: np.ndarray
+    perforations: dict[int, Perforation]
+
+    def mask(self, role: str) -> np.ndarray:
+        return np.array([r == role for r in self.roles])
+
+    def energy_J(self, rho_rad) -> np.ndarray:
+        """Energy for fold angles ``rho_rad`` of shape (..., 5n), in J."""
+        d = np.asarray(rho_rad, dtype=float) - self.rest_rad
+        return 0.5 * (d * d) @ self.k_Nmm_per_rad / 1000.0
+
+
+def rest_angles_rad(design, *, rest_main_deg: float | None = None, rest_boundary_deg: float | None = None) -> dict:
+    """Rest angle per role (rad). ``rest_main_deg`` / ``rest_boundary_deg`` override the design;
+    the sub crease, unless the design gives it, rests where the Miura vertex puts it at the main
+    rest angle (DESIGN-NOTES section 5)."""
+    alpha = design.pattern.alpha_rad
+    rm = math.radians(design.main.rest_angle_deg if rest_main_deg is None else rest_main_deg)
+    rb = math.radians(design.boundary.rest_angle_deg if rest_boundary_deg is None else rest_boundary_deg)
+    rs_deg = design.sub.rest_angle_deg
+    rs = float(sub_angle(rm, alpha)) if rs_deg is None else math.radians(rs_deg)
+    return {"main_inner": rm, "main_outer": float(outer_angle(rm)), "sub": rs, "boundary": rb}
+
+
+def springs_for(design, pattern=None, *, rest_main_deg: float | None = None,
+                rest_boundary_deg: float | None = None) -> CreaseSprings:
+    """The crease springs of ``design``.
+
+    ``kappa`` gives k directly; ``kappa_per_width`` gives ``k = kappa_per_width * w_eff``, with
+    w_eff from the perforation rule on creases listed in ``[pet].creases``.
+    """
+    if pattern is None:
+        from leaffab.pattern import pattern_for
+
+        pattern = pattern_for(design)
+    rest = rest_angles_rad(design, rest_main_deg=rest_main_deg, rest_boundary_deg=rest_boundary_deg)
+    pet_roles = set(design.pet.creases)
+    edges, roles, cells, ks, rests, widths = [], [], [], [], [], []
+    perforations: dict[int, Perforation] = {}
+    for e, role in enumerate(pattern.edges_role):
+        if role == "free":
+            continue
+        i = len(edges)
+        length = float(pattern.edge_lengths_mm[e])
+        w = length
+        if role in pet_roles:
+            perf = crease_perforation(pattern, e, design.pet)
+            perforations[i] = perf
+            w = perf.w_eff_mm
+        spec = design.creases[_SECTION[role]]
+        k = spec.kappa if spec.kappa is not None else spec.kappa_per_width * w
+        edges.append(e)
+        roles.append(role)
+        cells.append(pattern.edges_cell[e])
+        ks.append(k)
+        rests.append(rest[role])
+        widths.append(w)
+    return CreaseSprings(
+        edges=np.array(edges, dtype=int),
+        roles=tuple(roles),
+        cells=tuple(cells),
+        k_Nmm_per_rad=np.array(ks, dtype=float),
+        rest_rad=np.array(rests, dtype=float),
+        w_eff_mm=np.array(widths, dtype=float),
+        perforations=perforations,
+    )
+
+
+def crease_angles(springs: CreaseSprings, rho_main, rho_boundary, alpha: float) -> np.ndarray:
+    """Fold angle of every crease (..., 5n) from the per-cell main angles and per-boundary angles.
+
+    ``rho_main`` and ``rho_boundary`` have shape (..., n), indexed by cell / boundary number - 1;
+    each cell's outer main and sub creases follow its main crease through the Miura vertex.
+    """
+    rm = np.asarray(rho_main, dtype=float)
+    rb = np.asarray(rho_boundary, dtype=float)
+    idx = np.array(springs.cells) - 1
+    out = np.empty(rm.shape[:-1] + (len(springs.roles),))
+    for role, fn in (
+        ("main_inner", lambda x: x),
+        ("main_outer", outer_angle),
+        ("sub", lambda x: sub_angle(x, alpha)),
+    ):
+        m = springs.mask(role)
+        out[..., m] = fn(rm[..., idx[m]])
+    m = springs.mask("boundary")
+    out[..., m] = rb[..., idx[m]]
+    return out

@@ -1,0 +1,74 @@
+"""SVG writer: page sized in mm with a matching viewBox, one Inkscape layer per drawing layer,
+hairline strokes, exact colours, y flipped so the drawing's y-up coordinates keep their shape.
+
+svgwrite is unmaintained, so it stays behind this one function.
+"""
+
+from __future__ import annotations
+
+import io
+
+import svgwrite
+
+from leaffab.drawing import Circle, Drawing, Line, Polyline, Text, fmt
+
+HAIRLINE_MM = 0.025
+INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
+
+
+def _hex(rgb: tuple[int, int, int]) -> str:
+    return "#{:02x}{:02x}{:02x}".format(*rgb)
+
+
+def render_svg(drawing: Drawing, *, stroke_mm: float = HAIRLINE_MM) -> bytes:
+    """Render a drawing to SVG bytes.
+
+    One user unit is one mm: ``width``/``height`` are given in mm and the viewBox spans the same
+    numbers, so the file opens at true scale in Inkscape, browsers and laser-cutter software.
+
+    Examples
+    --------
+    >>> from leaffab.drawing import Drawing, DrawingLayer, Line, RED
+    >>> d = Drawing("t", (0, 0, 10, 5), (DrawingLayer("CUT", RED, (Line((0, 0), (10, 5)),)),))
+    >>> b'width="10mm"' in render_svg(d)
+    True
+    """
+    x0, y0, x1, y1 = drawing.bounds_mm
+    w, h = x1 - x0, y1 - y0
+
+    def tx(p):
+        return (fmt(p[0] - x0), fmt(y1 - p[1]))
+
+    dwg = svgwrite.Drawing(size=(f"{fmt(w)}mm", f"{fmt(h)}mm"), profile="full", debug=False)
+    dwg.attribs["viewBox"] = f"0 0 {fmt(w)} {fmt(h)}"
+    dwg.attribs["xmlns:inkscape"] = INKSCAPE_NS
+    dwg.set_desc(title=drawing.title)
+    for layer in drawing.layers:
+        color = _hex(layer.color)
+        g = dwg.g(id=f"layer-{layer.name}", fill="none", stroke=color, stroke_width=fmt(stroke_mm))
+        g.attribs["inkscape:groupmode"] = "layer"
+        g.attribs["inkscape:label"] = layer.name
+        for ent in layer.entities:
+            if isinstance(ent, Line):
+                (ax, ay), (bx, by) = tx(ent.start), tx(ent.end)
+                g.add(dwg.line(start=(ax, ay), end=(bx, by)))
+            elif isinstance(ent, Polyline):
+                pts = " ".join(",".join(tx(p)) for p in ent.points)
+                el = dwg.polygon() if ent.closed else dwg.polyline()
+                el.attribs["points"] = pts
+                g.add(el)
+            elif isinstance(ent, Circle):
+                cx, cy = tx(ent.center)
+                g.add(dwg.circle(center=(cx, cy), r=fmt(ent.radius)))
+            elif isinstance(ent, Text):
+                x, y = tx(ent.insert)
+                t = dwg.text(ent.text, insert=(x, y), fill=color, stroke="none")
+                t.attribs["font-size"] = fmt(ent.height_mm)
+                t.attribs["font-family"] = "sans-serif"
+                g.add(t)
+            else:
+                raise TypeError(f"cannot write {type(ent).__name__} to SVG")
+        dwg.add(g)
+    buf = io.StringIO()
+    dwg.write(buf, pretty=True, indent=1)
+    return buf.getvalue().encode("utf-8")
