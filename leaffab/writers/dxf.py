@@ -1,0 +1,86 @@
+"""DXF writer: R2010, millimetres, closed LWPOLYLINEs, explicit colours, byte-reproducible.
+
+ezdxf is the only DXF library leaffab uses, and only here. Every entity carries its layer's
+colour twice, as the nearest ACI index (for cutters that read only ACI) and as true colour, so a
+reader's layer-colour mapping can never change what is cut.
+"""
+
+from __future__ import annotations
+
+import io
+
+from leaffab.drawing import Circle, Drawing, Line, Polyline, Text
+
+_ACI = {(255, 0, 0): 1, (255, 255, 0): 2, (0, 255, 0): 3, (0, 255, 255): 4, (0, 0, 255): 5,
+        (255, 0, 255): 6, (0, 0, 0): 7, (255, 255, 255): 7}
+_DIGITS = 6
+"""Coordinates are rounded to 1 nm so that float noise below that never reaches the file."""
+
+
+def _aci(rgb: tuple[int, int, int]) -> int:
+    """Nearest ACI index of a layer colour; other colours fall back to 7 (their true colour still
+    says exactly what they are)."""
+    return _ACI.get(tuple(rgb), 7)
+
+
+def _p(pt) -> tuple[float, float]:
+    return (round(float(pt[0]), _DIGITS) + 0.0, round(float(pt[1]), _DIGITS) + 0.0)
+
+
+def render_dxf(drawing: Drawing) -> bytes:
+    """Render a drawing to DXF R2010 bytes (ASCII, UTF-8).
+
+    ``$INSUNITS`` = 4 (mm) and ``$MEASUREMENT`` = 1 (metric) are set explicitly; one DXF layer per
+    drawing layer, in drawing order. Creation/update dates, GUIDs and ezdxf's own marker are fixed
+    (ezdxf's ``write_fixed_meta_data_for_testing`` switch, set only while this function runs) and
+    handles are allocated in entity order, so the same drawing always gives the same bytes.
+
+    Examples
+    --------
+    >>> from leaffab.drawing import Drawing, DrawingLayer, Line, RED
+    >>> d = Drawing("t", (0, 0, 10, 5), (DrawingLayer("CUT", RED, (Line((0, 0), (10, 5)),)),))
+    >>> render_dxf(d) == render_dxf(d)
+    True
+    """
+    import ezdxf
+
+    previous = ezdxf.options.write_fixed_meta_data_for_testing
+    ezdxf.options.write_fixed_meta_data_for_testing = True
+    try:
+        return _render(ezdxf, drawing)
+    finally:
+        ezdxf.options.write_fixed_meta_data_for_testing = previous
+
+
+def _render(ezdxf, drawing: Drawing) -> bytes:
+    doc = ezdxf.new("R2010", setup=False, units=4)
+    doc.header["$INSUNITS"] = 4
+    doc.header["$MEASUREMENT"] = 1
+    x0, y0, x1, y1 = drawing.bounds_mm
+    doc.header["$LIMMIN"] = _p((x0, y0))
+    doc.header["$LIMMAX"] = _p((x1, y1))
+    msp = doc.modelspace()
+    for layer in drawing.layers:
+        aci = _aci(layer.color)
+        dl = doc.layers.add(layer.name, color=aci)
+        dl.rgb = layer.color
+        attribs = {"layer": layer.name, "color": aci}
+        for ent in layer.entities:
+            if isinstance(ent, Polyline):
+                e = msp.add_lwpolyline([_p(q) for q in ent.points], format="xy", close=ent.closed,
+                                       dxfattribs=attribs)
+            elif isinstance(ent, Line):
+                e = msp.add_line(_p(ent.start), _p(ent.end), dxfattribs=attribs)
+            elif isinstance(ent, Circle):
+                e = msp.add_circle(_p(ent.center), round(ent.radius, _DIGITS), dxfattribs=attribs)
+            elif isinstance(ent, Text):
+                e = msp.add_text(ent.text, height=ent.height_mm, dxfattribs=attribs)
+                e.dxf.insert = _p(ent.insert)
+            else:
+                raise TypeError(f"cannot write {type(ent).__name__} to DXF")
+            e.rgb = layer.color
+    msp.dxf.extmin = (*_p((x0, y0)), 0.0)
+    msp.dxf.extmax = (*_p((x1, y1)), 0.0)
+    buf = io.StringIO()
+    doc.write(buf)
+    return doc.encode(buf.getvalue())
