@@ -19,12 +19,20 @@ def build_outputs(design: Design) -> dict[str, bytes]:
     from leaffab.pattern.svg import crease_pattern_drawing
     from leaffab.writers.svg import render_svg
 
+    from leaffab.fabrication.cutset import cut_outputs
+
     pattern = pattern_for(design)
     title = f"{design.name} crease pattern"
-    return {
+    outputs = {
         "pattern.fold": fold_json(pattern, title=title).encode(),
         "pattern.svg": render_svg(crease_pattern_drawing(pattern, title=title)),
     }
+    cut = cut_outputs(design)
+    clash = sorted(set(cut) & set(outputs))
+    if clash:
+        raise AssertionError(f"cut files collide with other outputs: {clash}")
+    outputs.update(cut)
+    return outputs
 
 
 def build(design: Design, outdir: Path, *, protect: tuple[Path, ...] = ()) -> list[Path]:

@@ -6,7 +6,8 @@ from pathlib import Path
 
 from leaffab.commands import common
 
-HELP = "build everything for a design into one folder (crease pattern FOLD and SVG)"
+HELP = ("build everything for a design into one folder (crease pattern FOLD and SVG, per-layer cut files, "
+        "manifest.json, assembly.md)")
 
 
 def register(sub) -> None:

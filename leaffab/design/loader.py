@@ -26,6 +26,10 @@ from leaffab.design.model import (
 from leaffab.design.schema import CREASE_TYPES, REQUIRED, SECTIONS, SECTIONS_BY_NAME, Key, Section
 from leaffab.errors import LeaffabError
 
+RESERVED_LAYER_NAMES = ("pattern", "manifest", "assembly", "report")
+"""Stems of other ``leaffab build`` outputs (pattern.fold/.svg, manifest.json, assembly.md, report.*):
+a layer's files ``<name>.dxf``/``<name>.svg`` must not collide with them."""
+
 
 def load_design(path: str | Path) -> Design:
     """Read and validate a design file.
@@ -222,7 +226,8 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
     ball = BallSpec(**simple("ball"))
     fab = simple("fabrication")
     comb = CombSpec(**simple("fabrication.comb"))
-    fabrication = FabricationSpec(fab["kerf_mm"], fab["sheet_mm"], fab["fold_margin_deg"], comb)
+    fabrication = FabricationSpec(fab["kerf_mm"], fab["sheet_mm"], fab["fold_margin_deg"], comb,
+                                  adhesive_inset_mm=fab["adhesive_inset_mm"])
 
     s = SECTIONS_BY_NAME["layers"]
     raw_layers = data.get("layers")
@@ -241,6 +246,11 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
                 raise LeaffabError(f"{where}: [[layers]] name {name!r} is used twice")
             if not name or any(ch in name for ch in '/\\:*?"<>|') or name.startswith("."):
                 raise LeaffabError(f"{where}: [[layers]] name {name!r} is not usable as a file name")
+            if name.lower() in RESERVED_LAYER_NAMES:
+                raise LeaffabError(
+                    f"{where}: [[layers]] name {name!r} is taken by another output file "
+                    f"({', '.join(RESERVED_LAYER_NAMES)} are reserved)"
+                )
 
     calibration = None
     s, t, w = table("calibration")
@@ -306,7 +316,8 @@ def dump_design(design: Design) -> str:
                    "clearance_mm": pet.clearance_mm, "strip_width_mm": pet.strip_width_mm})
     emit("[ball]", {"mass_g": design.ball.mass_g, "radius_mm": design.ball.radius_mm})
     f = design.fabrication
-    emit("[fabrication]", {"kerf_mm": f.kerf_mm, "sheet_mm": list(f.sheet_mm), "fold_margin_deg": f.fold_margin_deg})
+    emit("[fabrication]", {"kerf_mm": f.kerf_mm, "sheet_mm": list(f.sheet_mm), "fold_margin_deg": f.fold_margin_deg,
+                           "adhesive_inset_mm": f.adhesive_inset_mm})
     emit("[fabrication.comb]", {"tooth_pitch_mm": f.comb.tooth_pitch_mm, "tooth_depth_mm": f.comb.tooth_depth_mm,
                                 "side_clearance_mm": f.comb.side_clearance_mm})
     for layer in design.layers:

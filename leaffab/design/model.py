@@ -78,6 +78,7 @@ class FabricationSpec:
     sheet_mm: tuple[float, float]
     fold_margin_deg: float
     comb: CombSpec
+    adhesive_inset_mm: float = 0.5
 
 
 @dataclass(frozen=True)

@@ -209,18 +209,27 @@ SECTIONS: tuple[Section, ...] = (
                 minimum=0.0,
                 maximum=90.0,
             ),
+            Key(
+                "adhesive_inset_mm",
+                "float",
+                0.5,
+                "mm",
+                "distance adhesive keeps from the paper's free edges and from each crease band",
+                minimum=0.0,
+            ),
         ),
     ),
     Section(
         name="fabrication.comb",
         doc="Comb (interlocking teeth) along every paper crease.",
         keys=(
-            Key("tooth_pitch_mm", "float", 6.0, "mm", "length of one tooth along the crease", minimum=0.0,
+            Key("tooth_pitch_mm", "float", 2.0, "mm", "length of one tooth along the crease", minimum=0.0,
                 minimum_exclusive=True),
             Key("tooth_depth_mm", "float", 1.5, "mm", "how far a tooth reaches across the crease line",
                 minimum=0.0, minimum_exclusive=True),
-            Key("side_clearance_mm", "float", 0.2, "mm", "cutting clearance at the sides of each tooth",
-                minimum=0.0),
+            Key("side_clearance_mm", "float", 0.2, "mm",
+                "cutting clearance at the sides of each tooth and in the gaps of layers outside a fold",
+                minimum=0.0, minimum_exclusive=True),
         ),
     ),
     Section(
@@ -228,7 +237,8 @@ SECTIONS: tuple[Section, ...] = (
         doc="The laminate, bottom to top, as `[[layers]]` tables. Giving any replaces the whole stack.",
         array=True,
         keys=(
-            Key("name", "str", REQUIRED, "", "layer name; also the output file stem"),
+            Key("name", "str", REQUIRED, "", "layer name; also the output file stem (not pattern, manifest, "
+                "assembly or report)"),
             Key("material", "str", REQUIRED, "", "material, for labels and the manifest"),
             Key("thickness_mm", "float", REQUIRED, "mm", "layer thickness", minimum=0.0, minimum_exclusive=True),
             Key("role", "str", REQUIRED, "", "what the layer does", choices=LAYER_ROLES),

@@ -53,10 +53,10 @@ def render_svg(drawing: Drawing, *, stroke_mm: float = HAIRLINE_MM) -> bytes:
                 (ax, ay), (bx, by) = tx(ent.start), tx(ent.end)
                 g.add(dwg.line(start=(ax, ay), end=(bx, by)))
             elif isinstance(ent, Polyline):
-                pts = " ".join(",".join(tx(p)) for p in ent.points)
-                el = dwg.polygon() if ent.closed else dwg.polyline()
-                el.attribs["points"] = pts
-                g.add(el)
+                # svgwrite rebuilds the points attribute from ``points`` when it serialises, so the
+                # formatted coordinates go there (as strings, to keep fmt's fixed format).
+                pts = [tx(p) for p in ent.points]
+                g.add(dwg.polygon(points=pts) if ent.closed else dwg.polyline(points=pts))
             elif isinstance(ent, Circle):
                 cx, cy = tx(ent.center)
                 g.add(dwg.circle(center=(cx, cy), r=fmt(ent.radius)))

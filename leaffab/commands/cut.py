@@ -1,0 +1,45 @@
+"""``leaffab cut``: one laser-cut file per layer, plus manifest.json and assembly.md."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from leaffab.commands import common
+from leaffab.errors import LeaffabError
+
+HELP = "write one laser-cut file per layer (DXF and/or SVG, mm), manifest.json and assembly.md"
+
+
+def register(sub) -> None:
+    p = sub.add_parser("cut", help=HELP, description=HELP + ". Contours are kerf-compensated.")
+    common.add_design_argument(p)
+    p.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="output folder")
+    p.add_argument("--format", default="dxf,svg", metavar="dxf,svg",
+                   help="comma-separated file formats (default: dxf,svg)")
+    p.add_argument("--kerf", type=float, metavar="MM", help="laser kerf in mm (default: [fabrication].kerf_mm)")
+    p.set_defaults(run=run)
+
+
+def parse_formats(text: str) -> tuple[str, ...]:
+    from leaffab.writers import FORMATS
+
+    fmts = tuple(dict.fromkeys(f.strip().lower() for f in text.split(",") if f.strip()))
+    bad = [f for f in fmts if f not in FORMATS]
+    if not fmts or bad:
+        raise LeaffabError(f"--format {text}: expected a comma-separated list of {', '.join(FORMATS)}")
+    return fmts
+
+
+def run(args) -> int:
+    from leaffab import atomic
+    from leaffab.fabrication.cutset import cut_outputs
+
+    formats = parse_formats(args.format)
+    if args.kerf is not None and not args.kerf >= 0:
+        raise LeaffabError(f"--kerf {args.kerf:g}: expected a kerf width >= 0 mm")
+    design = common.load(args)
+    outputs = cut_outputs(design, formats=formats, kerf_mm=args.kerf)
+    outdir = Path(args.output)
+    for name, data in sorted(outputs.items()):
+        print(atomic.write_bytes(outdir / name, data, protect=common.inputs(args)))
+    return 0

@@ -1,0 +1,56 @@
+"""Adhesive layers (role ``adhesive``): one piece per panel, kept out of the whole crease band and
+inset from the paper's free edges (DESIGN-NOTES section 8), so no tooth is glued past the crease
+line and the free nylon band stays one straight strip along each crease.
+
+The adhesive directly under a panel layer that is laminated above the hinge (the paper's ADTA
+under the top paper) also carries liner strips: its release liner stays on along every crease
+while the top paper is cut on the stack, so the laser does not reach the nylon.
+"""
+
+from __future__ import annotations
+
+import shapely
+from shapely.geometry import Polygon
+
+from leaffab.errors import LeaffabError
+
+
+def _crease_bands(frames, half_widths: dict[int, float], extra_mm: float):
+    return shapely.union_all([f.rect(0.0, f.length_mm, -(half_widths[f.crease] + extra_mm),
+                                     half_widths[f.crease] + extra_mm) for f in frames])
+
+
+def adhesive_pieces(layer_name: str, faces: list[Polygon], outline: Polygon, frames, half_widths: dict[int, float],
+                    *, inset_mm: float) -> tuple[Polygon, ...]:
+    """Each panel less the crease bands widened by ``inset_mm`` and less an ``inset_mm`` rim at the
+    leaf's free edges. A panel's piece is its largest part; stray slivers (< 1 % of it, cut off
+    where several bands meet) are dropped, anything larger is an error."""
+    bands = _crease_bands(frames, half_widths, inset_mm)
+    inner = outline.buffer(-inset_mm, join_style="mitre") if inset_mm > 0 else outline
+    out = []
+    for i, face in enumerate(faces):
+        piece = face.intersection(inner).difference(bands)
+        parts = sorted((p for p in getattr(piece, "geoms", [piece]) if p.area > 0), key=lambda p: -p.area)
+        if not parts:
+            raise LeaffabError(f"layer {layer_name}: panel {i + 1} has no room for adhesive outside the crease bands")
+        if sum(p.area for p in parts[1:]) > 0.01 * parts[0].area:
+            raise LeaffabError(f"layer {layer_name}: the crease bands split the adhesive of panel {i + 1} in parts")
+        out.append(parts[0])
+    return tuple(out)
+
+
+def liner_strips(frames, half_widths: dict[int, float], outline: Polygon, *, extra_mm: float) -> tuple[Polygon, ...]:
+    """The liner left on along every crease: the crease bands widened by ``extra_mm``, merged where
+    they meet, within the leaf outline."""
+    strips = _crease_bands(frames, half_widths, extra_mm).intersection(outline)
+    parts = [p for p in getattr(strips, "geoms", [strips]) if p.area > 0]
+    return tuple(sorted(parts, key=lambda p: (round(p.bounds[0], 6), round(p.bounds[1], 6))))
+
+
+def liner_layers(stack) -> set[str]:
+    """Adhesive layers above the hinge directly under a panel layer: they keep liner strips."""
+    out = set()
+    for below, above in zip(stack, stack[1:]):
+        if below.role == "adhesive" and below.above_hinge and above.role == "panel":
+            out.add(below.name)
+    return out

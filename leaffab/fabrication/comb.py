@@ -1,0 +1,135 @@
+"""Comb creases (DESIGN-NOTES section 8): along every crease the two panel edges of a paper layer
+interlock, so the panels cannot twist about the crease.
+
+Across the crease (``y``, towards the left panel) the crease is cut in columns of
+``tooth_pitch_mm`` along it. Columns alternate owner: in a left-owned column the left panel's tooth
+reaches ``tooth_depth_mm`` = d past the crease line (edge at y = -d) and the right panel's edge is
+the gap g further back (y = -d - g); a right-owned column mirrors that. Between columns the tooth
+sides are separated by ``side_clearance_mm``, the cutting clearance. Near a vertex, where the bands
+of neighbouring creases overlap, and near a free end the crease is a plain gap g centred on the
+crease line. The band ``|y| <= d + g_max`` (teeth and gaps of every paper layer) is the same
+straight strip along the whole crease: the free nylon hinge.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import shapely
+from shapely.geometry import Polygon
+
+from leaffab.errors import LeaffabError
+
+EPS_MM = 1e-4
+"""Overlap given to touching cut rectangles so their union is one region whatever the rounding."""
+
+
+@dataclass(frozen=True)
+class CombLayout:
+    """Column boundaries ``c_0 < ... < c_N`` (mm along the crease); column i is owned by the left
+    panel when i is even. ``s_range`` is the tooth zone the columns are centred in."""
+
+    boundaries: tuple[float, ...]
+    s_range: tuple[float, float]
+
+    @property
+    def n_columns(self) -> int:
+        return len(self.boundaries) - 1
+
+
+def state_edges(kind: str, gap_mm: float, depth_mm: float) -> tuple[float, float]:
+    """(left edge, right edge) in y of a paper layer in a column of ``kind``: the left panel
+    occupies y >= left edge, the right panel y <= right edge."""
+    if kind == "plain":
+        return (gap_mm / 2, -gap_mm / 2)
+    if kind == "left":
+        return (-depth_mm, -depth_mm - gap_mm)
+    if kind == "right":
+        return (depth_mm + gap_mm, depth_mm)
+    raise ValueError(kind)
+
+
+
+
+def tooth_zone(frame, half_width_mm: float, others, outline: Polygon, *, clearance_mm: float) -> tuple[float, float]:
+    """The part of the crease where its band (``|y| <= half_width_mm``) is clear of every other
+    crease's band (``others``: (frame, half width) pairs) and inside the leaf, shortened by the
+    cutting clearance at each end."""
+    L = frame.length_mm
+    band = frame.rect(0.0, L, -half_width_mm, half_width_mm)
+    start, end = 0.0, L
+    blockers = [band.difference(outline)]
+    for other, h in others:
+        ob = other.rect(0.0, other.length_mm, -h, h)
+        if ob.intersects(band):
+            blockers.append(band.intersection(ob))
+    for geom in blockers:
+        for part in getattr(geom, "geoms", [geom]):
+            pts = shapely.get_coordinates(part)
+            if len(pts) == 0:
+                continue
+            s = frame.s_of(pts)
+            lo, hi = float(s.min()), float(s.max())
+            if hi - lo < 1e-9 and 1e-9 < lo < L - 1e-9:
+                continue
+            if (lo + hi) / 2 < L / 2:
+                start = max(start, hi)
+            else:
+                end = min(end, lo)
+    return (start + clearance_mm, end - clearance_mm)
+
+
+def comb_layout(frame, zone: tuple[float, float], *, pitch_mm: float) -> CombLayout:
+    """Columns of ``pitch_mm`` centred in ``zone``; at least two (one tooth per panel), else the
+    crease cannot be combed and that is an error naming it."""
+    z0, z1 = zone
+    length = z1 - z0
+    n = int(math.floor(length / pitch_mm + 1e-9)) if length > 0 else 0
+    if n < 2:
+        raise LeaffabError(
+            f"crease {frame.label}: only {max(length, 0):.2f} mm of it is clear of the neighbouring creases' "
+            f"comb bands, too short for two teeth of [fabrication.comb].tooth_pitch_mm {pitch_mm:g}; "
+            "use a smaller tooth_pitch_mm or tooth_depth_mm"
+        )
+    c0 = z0 + (length - n * pitch_mm) / 2
+    return CombLayout(tuple(c0 + i * pitch_mm for i in range(n + 1)), zone)
+
+
+def column_kinds(layout: CombLayout) -> tuple[str, ...]:
+    """Kinds of the column sequence: plain, left, right, left, ..., plain."""
+    return ("plain",) + tuple("left" if i % 2 == 0 else "right" for i in range(layout.n_columns)) + ("plain",)
+
+
+def crease_cut(frame, layout: CombLayout, *, gap_mm: float, depth_mm: float, side_clearance_mm: float,
+               extend_start_mm: float, extend_end_mm: float) -> Polygon:
+    """The region a paper layer loses along one crease (pattern frame): gaps of every column and
+    the side slots where the owner changes. ``extend_*`` carry the cut past a free end so it
+    severs the layer there."""
+    kinds = column_kinds(layout)
+    bounds = (-extend_start_mm,) + layout.boundaries + (frame.length_mm + extend_end_mm,)
+    parts = []
+    for k, kind in enumerate(kinds):
+        eL, eR = state_edges(kind, gap_mm, depth_mm)
+        parts.append(frame.rect(bounds[k] - EPS_MM, bounds[k + 1] + EPS_MM, eR, eL))
+    sc = side_clearance_mm
+    for k in range(1, len(kinds)):
+        lP, rP = state_edges(kinds[k - 1], gap_mm, depth_mm)
+        lQ, rQ = state_edges(kinds[k], gap_mm, depth_mm)
+        c = bounds[k]
+        # One panel before the boundary and the other after it come closer than the clearance
+        # (they overlap, or pass corner to corner): a slot across that y-range keeps them sc apart.
+        for left_edge, right_edge in ((lP, rQ), (lQ, rP)):
+            if left_edge - right_edge < sc:
+                lo, hi = sorted((left_edge, right_edge))
+                parts.append(frame.rect(c - sc / 2, c + sc / 2, lo - sc / 2, hi + sc / 2))
+    return shapely.union_all(parts)
+
+
+def band_half_width_mm(gaps: dict[str, float], depth_mm: float) -> float:
+    """Half-width of the crease band: tooth depth plus the widest paper-layer gap."""
+    return depth_mm + max(gaps.values())
+
+
+__all__ = ["CombLayout", "band_half_width_mm", "column_kinds", "comb_layout", "crease_cut", "state_edges",
+           "tooth_zone"]

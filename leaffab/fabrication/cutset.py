@@ -1,0 +1,188 @@
+"""The whole fabrication of one design: layer pieces in the shared crease-pattern frame, before
+and after kerf compensation, and the files they become."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from shapely.geometry import Polygon
+
+from leaffab.errors import LeaffabError
+from leaffab.fabrication.adhesive import adhesive_pieces, liner_layers, liner_strips
+from leaffab.fabrication.collision import check_crease
+from leaffab.fabrication.comb import band_half_width_mm, comb_layout, crease_cut, tooth_zone
+from leaffab.fabrication.frames import crease_frames
+from leaffab.fabrication.gaps import layer_gap
+from leaffab.fabrication.hinge import hinge_pieces
+from leaffab.fabrication.kerf import check_features, check_pieces, offset_polygon, shorten_line
+from leaffab.fabrication.marks import check_sheet, marks_for
+from leaffab.fabrication.motion import fold_ranges
+from leaffab.fabrication.panels import panel_pieces
+from leaffab.fabrication.stack import layer_stack
+from leaffab.fabrication.stiffener import pet_strips
+
+
+
+@dataclass(frozen=True, eq=False)
+class LayerCut:
+    """One layer's geometry: closed pieces (CUT), their names, perforation lines (CUT) and liner
+    strips (LINER)."""
+
+    layer: object
+    pieces: tuple[Polygon, ...]
+    names: tuple[str, ...]
+    lines: tuple = ()
+    liner: tuple[Polygon, ...] = ()
+
+
+@dataclass(frozen=True, eq=False)
+class Fabrication:
+    """Everything :func:`fabricate` computed; ``nominal`` is the designed (as-cut) geometry,
+    ``compensated`` what goes into the files."""
+
+    design: object
+    pattern: object
+    frames: tuple
+    stack: tuple
+    ranges: object
+    gaps: dict
+    half_widths: dict
+    layouts: dict
+    strips: tuple
+    marks: object
+    kerf_mm: float
+    nominal: tuple[LayerCut, ...]
+    compensated: tuple[LayerCut, ...]
+
+
+def _label(design, layer, kerf_mm: float) -> str:
+    s = layer.spec
+    return f"{s.name} - {s.material} - {s.thickness_mm:g} mm - {design.name} - kerf {kerf_mm:g} mm"
+
+
+def fabricate(design, *, kerf_mm: float | None = None) -> Fabrication:
+    """Build every layer of ``design`` (DESIGN-NOTES section 8) and compensate it for the kerf.
+
+    ``kerf_mm`` overrides ``[fabrication].kerf_mm``. Raises :class:`LeaffabError` naming the crease
+    and layer where the comb cannot be collision-free, the feature the kerf would erase, or the
+    sheet size the part needs.
+    """
+    from leaffab.energy.springs import springs_for
+    from leaffab.pattern import pattern_for
+
+    fab = design.fabrication
+    comb = fab.comb
+    kerf = fab.kerf_mm if kerf_mm is None else float(kerf_mm)
+    if not (kerf >= 0 and math.isfinite(kerf)):
+        raise LeaffabError(f"--kerf {kerf_mm}: expected a kerf width >= 0 mm")
+    pattern = pattern_for(design)
+    springs = springs_for(design, pattern)
+    frames = crease_frames(pattern, springs)
+    stack = layer_stack(design)
+    ranges = fold_ranges(design, springs)
+    margin = math.radians(fab.fold_margin_deg)
+    panel_layers = [s for s in stack if s.role == "panel"]
+
+    gaps, half_widths = {}, {}
+    for f in frames:
+        gaps[f.crease] = {
+            s.name: layer_gap(crease=f.label, layer=s, valley_max_rad=float(ranges.valley_max_rad[f.crease]),
+                              mountain_max_rad=float(ranges.mountain_max_rad[f.crease]), margin_rad=margin,
+                              clearance_mm=comb.side_clearance_mm)
+            for s in panel_layers
+        }
+        half_widths[f.crease] = band_half_width_mm({k: g.gap_mm for k, g in gaps[f.crease].items()},
+                                                   comb.tooth_depth_mm)
+
+    checked = set()
+    for f in frames:
+        v, m = float(ranges.valley_max_rad[f.crease]), float(ranges.mountain_max_rad[f.crease])
+        v_range, m_range = (v + margin if v > 0 else 0.0), (m + margin if m > 0 else 0.0)
+        g = {k: lg.gap_mm for k, lg in gaps[f.crease].items()}
+        key = (tuple(sorted((k, round(x, 9)) for k, x in g.items())), round(v_range, 9), round(m_range, 9))
+        if key in checked:
+            continue
+        check_crease(label=f.label, layers=stack, gaps=g, depth_mm=comb.tooth_depth_mm,
+                     adhesive_edge_mm=half_widths[f.crease] + fab.adhesive_inset_mm,
+                     valley_rad=v_range, mountain_rad=m_range)
+        checked.add(key)
+
+    faces = pattern.panel_polygons()
+    from shapely import union_all
+
+    outline = union_all(faces)
+    if not isinstance(outline, Polygon):
+        raise AssertionError("the leaf outline is not one polygon")
+
+    degree: dict[int, int] = {}
+    for f in frames:
+        for vtx in f.vertices:
+            degree[vtx] = degree.get(vtx, 0) + 1
+    layouts = {}
+    for f in frames:
+        others = [(o, half_widths[o.crease]) for o in frames if o.crease != f.crease]
+        zone = tooth_zone(f, half_widths[f.crease], others, outline, clearance_mm=comb.side_clearance_mm)
+        layouts[f.crease] = comb_layout(f, zone, pitch_mm=comb.tooth_pitch_mm)
+
+    strips = pet_strips(frames, springs.perforations, design.pet, outline)
+    liners = liner_layers(stack)
+    nominal = []
+    for s in stack:
+        if s.role == "panel":
+            cuts = []
+            for f in frames:
+                ext = half_widths[f.crease] + 2.0
+                cuts.append(crease_cut(
+                    f, layouts[f.crease], gap_mm=gaps[f.crease][s.name].gap_mm, depth_mm=comb.tooth_depth_mm,
+                    side_clearance_mm=comb.side_clearance_mm,
+                    extend_start_mm=ext if degree[f.vertices[0]] == 1 else 0.0,
+                    extend_end_mm=ext if degree[f.vertices[1]] == 1 else 0.0))
+            pieces = panel_pieces(s.name, outline, faces, cuts)
+            nominal.append(LayerCut(s, pieces, tuple(f"panel {i + 1}" for i in range(len(pieces)))))
+        elif s.role == "adhesive":
+            pieces = adhesive_pieces(s.name, faces, outline, frames, half_widths, inset_mm=fab.adhesive_inset_mm)
+            liner = (liner_strips(frames, half_widths, outline, extra_mm=fab.adhesive_inset_mm / 2)
+                     if s.name in liners else ())
+            nominal.append(LayerCut(s, pieces, tuple(f"adhesive of panel {i + 1}" for i in range(len(pieces))),
+                                    liner=liner))
+        elif s.role == "hinge":
+            nominal.append(LayerCut(s, hinge_pieces(outline), ("hinge",)))
+        else:
+            nominal.append(LayerCut(s, tuple(st.strip for st in strips),
+                                    tuple(f"PET strip on {st.frame.label}" for st in strips),
+                                    lines=tuple(c for st in strips for c in st.cuts)))
+
+    marks = marks_for(outline.bounds, max((_label(design, s, kerf) for s in stack), key=len))
+    check_sheet(marks, fab.sheet_mm)
+
+    check_features(kerf, comb=comb, gaps={(f.label, k): g.gap_mm for f in frames for k, g in gaps[f.crease].items()},
+                   pet=design.pet, has_cuts=any(st.cuts for st in strips))
+    h = kerf / 2
+    compensated = []
+    for lc in nominal:
+        pieces = tuple(offset_polygon(p, h) for p in lc.pieces)
+        check_pieces(kerf, lc.layer.name, lc.names, lc.pieces, pieces)
+        compensated.append(LayerCut(lc.layer, pieces, lc.names, tuple(shorten_line(ln, h) for ln in lc.lines),
+                                    tuple(offset_polygon(p, h) for p in lc.liner)))
+    return Fabrication(design, pattern, frames, stack, ranges, gaps, half_widths, layouts, strips, marks, kerf,
+                       tuple(nominal), tuple(compensated))
+
+
+def cut_outputs(design, *, formats=("dxf", "svg"), kerf_mm: float | None = None) -> dict[str, bytes]:
+    """File name -> contents: ``<layer>.<fmt>`` for every layer and format, ``manifest.json`` and
+    ``assembly.md``."""
+    from leaffab.fabrication.assembly import assembly_markdown
+    from leaffab.fabrication.layout import layer_drawing
+    from leaffab.fabrication.manifest import manifest_json
+    from leaffab.writers import get_writer
+
+    fab = fabricate(design, kerf_mm=kerf_mm)
+    out: dict[str, bytes] = {}
+    for lc in fab.compensated:
+        drawing = layer_drawing(fab, lc, label=_label(design, lc.layer, fab.kerf_mm))
+        for fmt in formats:
+            out[f"{lc.layer.name}.{fmt}"] = get_writer(fmt)(drawing)
+    out["manifest.json"] = manifest_json(fab, formats=formats).encode()
+    out["assembly.md"] = assembly_markdown(fab).encode()
+    return out

@@ -1,0 +1,81 @@
+"""Kerf compensation, the last geometric step before writing (issue 5, item 3).
+
+The laser removes a line ``kerf_mm`` wide centred on its path, so outer contours are offset
+outward and holes inward by ``kerf_mm / 2`` (mitred, so corners stay sharp), and a perforation cut
+line is shortened by ``kerf_mm / 2`` at each end so the slot it burns is ``cut_length_mm`` long.
+Features the kerf would erase are errors naming ``kerf_mm`` and the feature; the uncompensated
+geometry is left untouched for the report.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from shapely import STRtree
+from shapely.geometry import Polygon
+
+from leaffab.errors import LeaffabError
+
+
+def offset_polygon(poly: Polygon, half_kerf_mm: float) -> Polygon:
+    """Outer contour out, holes in, by ``half_kerf_mm``."""
+    if half_kerf_mm == 0:
+        return poly
+    return poly.buffer(half_kerf_mm, join_style="mitre", mitre_limit=5.0)
+
+
+def shorten_line(line, half_kerf_mm: float):
+    a, b = np.asarray(line[0], float), np.asarray(line[1], float)
+    d = b - a
+    L = float(np.hypot(*d))
+    u = d / L
+    return (tuple(map(float, a + half_kerf_mm * u)), tuple(map(float, b - half_kerf_mm * u)))
+
+
+def _fail(kerf_mm: float, what: str) -> LeaffabError:
+    return LeaffabError(f"[fabrication] kerf_mm {kerf_mm:g}: {what} is narrower than the kerf; the laser would erase it")
+
+
+def check_features(kerf_mm: float, *, comb, gaps, pet=None, has_cuts: bool = False) -> None:
+    """Named features against the kerf: tooth sides, teeth, comb gaps, PET bridges and cuts.
+
+    ``gaps`` maps (crease label, layer name) to the gap in mm.
+    """
+    if kerf_mm <= 0:
+        return
+    if comb.side_clearance_mm < kerf_mm:
+        raise _fail(kerf_mm, f"the tooth-side clearance [fabrication.comb].side_clearance_mm {comb.side_clearance_mm:g}")
+    if comb.tooth_pitch_mm - comb.side_clearance_mm < kerf_mm:
+        raise _fail(kerf_mm, f"a comb tooth ({comb.tooth_pitch_mm - comb.side_clearance_mm:g} mm wide)")
+    if comb.tooth_depth_mm < kerf_mm:
+        raise _fail(kerf_mm, f"a comb tooth's depth [fabrication.comb].tooth_depth_mm {comb.tooth_depth_mm:g}")
+    for (crease, layer), g in gaps.items():
+        if g < kerf_mm:
+            raise _fail(kerf_mm, f"the comb gap of crease {crease} on layer {layer} ({g:.3f} mm)")
+    if pet is not None and has_cuts:
+        if pet.gap_mm < kerf_mm:
+            raise _fail(kerf_mm, f"a PET bridge between perforation cuts ([pet].gap_mm {pet.gap_mm:g})")
+        if pet.cut_length_mm <= kerf_mm:
+            raise LeaffabError(
+                f"[fabrication] kerf_mm {kerf_mm:g}: a PET perforation cut ([pet].cut_length_mm "
+                f"{pet.cut_length_mm:g}) is not longer than the kerf, so the slot it burns would be longer than designed"
+            )
+
+
+def check_pieces(kerf_mm: float, layer_name: str, names, nominal, compensated) -> None:
+    """After compensation the pieces of a layer must stay apart, and opening each nominal piece by
+    the kerf must not split it (a neck or bridge narrower than the kerf)."""
+    tree = STRtree(list(compensated))
+    for i, j in zip(*tree.query(list(compensated), predicate="intersects")):
+        if i < j:
+            d = nominal[i].distance(nominal[j])
+            raise _fail(kerf_mm, f"on layer {layer_name} the gap between {names[i]} and {names[j]} ({d:.3f} mm)")
+    if kerf_mm <= 0:
+        return
+    h = kerf_mm / 2
+    for name, p in zip(names, nominal):
+        opened = p.buffer(-h, join_style="mitre").buffer(h, join_style="mitre")
+        parts = [q for q in getattr(opened, "geoms", [opened]) if q.area > math.pi * h * h]
+        if len(parts) != 1:
+            raise _fail(kerf_mm, f"a neck of {name} on layer {layer_name}")

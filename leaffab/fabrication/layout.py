@@ -1,0 +1,43 @@
+"""One drawing per layer, in the shared frame: ``CUT`` (pieces as closed polylines, perforation
+cuts as lines), ``FRAME`` (registration holes, sheet outline), ``ENGRAVE`` (label, 10 mm scale
+square) and, on the adhesive that keeps liner strips, ``LINER``."""
+
+from __future__ import annotations
+
+from shapely.geometry import Polygon
+from shapely.geometry.polygon import orient
+
+from leaffab.drawing import BLACK, BLUE, GREEN, RED, Circle, Drawing, DrawingLayer, Line, Polyline, Text
+from leaffab.fabrication.marks import SCALE_MM, TEXT_HEIGHT_MM
+
+COLORS = {"CUT": RED, "FRAME": BLUE, "ENGRAVE": BLACK, "LINER": GREEN}
+
+
+def polygon_polylines(poly: Polygon) -> list[Polyline]:
+    """Exterior counter-clockwise, then each hole, as closed polylines (no repeated end point)."""
+    p = orient(poly, 1.0)
+    rings = [p.exterior, *p.interiors]
+    return [Polyline(tuple((float(x), float(y)) for x, y in list(r.coords)[:-1]), closed=True) for r in rings]
+
+
+def _rect(x0: float, y0: float, x1: float, y1: float) -> Polyline:
+    return Polyline(((x0, y0), (x1, y0), (x1, y1), (x0, y1)), closed=True)
+
+
+def layer_drawing(fab, lc, *, label: str) -> Drawing:
+    """The drawing of one (kerf-compensated) layer ``lc`` of fabrication ``fab``."""
+    m = fab.marks
+    h = fab.kerf_mm / 2
+    cut = [pl for p in lc.pieces for pl in polygon_polylines(p)] + [Line(a, b) for a, b in lc.lines]
+    x0, y0, x1, y1 = m.frame_mm
+    frame = [Circle(c, m.hole_radius_mm - h) for c in m.holes] + [_rect(x0 - h, y0 - h, x1 + h, y1 + h)]
+    sx, sy = m.scale_origin
+    engrave = [_rect(sx, sy, sx + SCALE_MM, sy + SCALE_MM), Text(m.label_insert, label, TEXT_HEIGHT_MM),
+               Text((sx, sy + SCALE_MM + 1.5), f"{SCALE_MM:g} mm", TEXT_HEIGHT_MM * 0.7)]
+    layers = [DrawingLayer("CUT", COLORS["CUT"], tuple(cut)),
+              DrawingLayer("FRAME", COLORS["FRAME"], tuple(frame)),
+              DrawingLayer("ENGRAVE", COLORS["ENGRAVE"], tuple(engrave))]
+    if lc.liner:
+        layers.append(DrawingLayer("LINER", COLORS["LINER"], tuple(pl for p in lc.liner for pl in polygon_polylines(p))))
+    bounds = (x0 - h, y0 - h, x1 + h, y1 + h)
+    return Drawing(title=f"{fab.design.name} layer {lc.layer.name}", bounds_mm=bounds, layers=tuple(layers))

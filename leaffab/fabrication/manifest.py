@@ -1,0 +1,74 @@
+"""``manifest.json``: what was cut, per layer and per PET crease (issue 5, Contract), plus the
+numbers behind the comb gaps so a reviewer can redo them."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from shapely import union_all
+
+
+def _r(x: float) -> float:
+    return round(float(x), 4) + 0.0
+
+
+def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
+    d = fab.design
+    layers = []
+    for lc in fab.compensated:
+        s = lc.layer
+        entry = {
+            "name": s.name,
+            "material": s.spec.material,
+            "thickness_mm": s.spec.thickness_mm,
+            "role": s.role,
+            "files": [f"{s.name}.{f}" for f in formats],
+            "pieces": len(lc.pieces),
+            "bbox_mm": [_r(v) for v in union_all(list(lc.pieces)).bounds],
+            "z_mm": [_r(s.z_bottom_mm), _r(s.z_top_mm)],
+        }
+        if lc.lines:
+            entry["cut_lines"] = len(lc.lines)
+        if lc.liner:
+            entry["liner_pieces"] = len(lc.liner)
+        layers.append(entry)
+    creases = []
+    for f in fab.frames:
+        lay = fab.layouts[f.crease]
+        creases.append({
+            "crease": f.label,
+            "assignment": f.assignment,
+            "valley_max_deg": _r(math.degrees(fab.ranges.valley_max_rad[f.crease])),
+            "mountain_max_deg": _r(math.degrees(fab.ranges.mountain_max_rad[f.crease])),
+            "band_half_width_mm": _r(fab.half_widths[f.crease]),
+            "teeth": lay.n_columns,
+            "gaps_mm": {k: _r(g.gap_mm) for k, g in fab.gaps[f.crease].items()},
+        })
+    pet = [{
+        "crease": st.frame.label,
+        "covered_length_mm": _r(st.perforation.covered_length_mm),
+        "cuts": st.perforation.n_cuts,
+        "w_eff_mm": _r(st.perforation.w_eff_mm),
+        "covered_mm": [_r(v) for v in st.perforation.covered],
+        "cut_positions_mm": [[_r(a), _r(b)] for a, b in st.perforation.cuts],
+    } for st in fab.strips]
+    x0, y0, x1, y1 = fab.marks.frame_mm
+    return {
+        "design": d.name,
+        "units": "mm",
+        "kerf_mm": fab.kerf_mm,
+        "kerf_compensated": True,
+        "sheet_mm": list(d.fabrication.sheet_mm),
+        "frame_mm": [_r(x0), _r(y0), _r(x1), _r(y1)],
+        "registration_holes_mm": [[_r(x), _r(y)] for x, y in fab.marks.holes],
+        "stable_psi_deg": [_r(math.degrees(fab.ranges.psi_open_rad)), _r(math.degrees(fab.ranges.psi_closed_rad))],
+        "fold_margin_deg": d.fabrication.fold_margin_deg,
+        "layers": layers,
+        "pet_creases": pet,
+        "creases": creases,
+    }
+
+
+def manifest_json(fab, *, formats=("dxf", "svg")) -> str:
+    return json.dumps(manifest_dict(fab, formats=formats), indent=2, allow_nan=False) + "\n"
