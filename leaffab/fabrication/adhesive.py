@@ -39,10 +39,14 @@ def adhesive_pieces(layer_name: str, faces: list[Polygon], outline: Polygon, fra
     return tuple(out)
 
 
-def liner_strips(frames, half_widths: dict[int, float], outline: Polygon, *, extra_mm: float) -> tuple[Polygon, ...]:
-    """The liner left on along every crease: the crease bands widened by ``extra_mm``, merged where
-    they meet, within the leaf outline."""
-    strips = _crease_bands(frames, half_widths, extra_mm).intersection(outline)
+def liner_strips(frames, half_widths: dict[int, float], outline: Polygon, *, extra_mm: float,
+                 extend: dict[int, tuple[float, float]]) -> tuple[Polygon, ...]:
+    """The liner left on along every crease: the crease bands widened by ``extra_mm`` and carried
+    past free ends as far as the crease cuts (``extend``: crease -> (before start, after end)),
+    merged where they meet, within the leaf outline."""
+    bands = [f.rect(-extend[f.crease][0], f.length_mm + extend[f.crease][1], -(half_widths[f.crease] + extra_mm),
+                    half_widths[f.crease] + extra_mm) for f in frames]
+    strips = shapely.union_all(bands).intersection(outline)
     parts = [p for p in getattr(strips, "geoms", [strips]) if p.area > 0]
     return tuple(sorted(parts, key=lambda p: (round(p.bounds[0], 6), round(p.bounds[1], 6))))
 

@@ -125,24 +125,22 @@ def fabricate(design, *, kerf_mm: float | None = None) -> Fabrication:
         zone = tooth_zone(f, half_widths[f.crease], others, outline, clearance_mm=comb.side_clearance_mm)
         layouts[f.crease] = comb_layout(f, zone, pitch_mm=comb.tooth_pitch_mm)
 
+    extend = {f.crease: tuple(half_widths[f.crease] + 2.0 if degree[v] == 1 else 0.0 for v in f.vertices)
+              for f in frames}
     strips = pet_strips(frames, springs.perforations, design.pet, outline)
     liners = liner_layers(stack)
     nominal = []
     for s in stack:
         if s.role == "panel":
-            cuts = []
-            for f in frames:
-                ext = half_widths[f.crease] + 2.0
-                cuts.append(crease_cut(
-                    f, layouts[f.crease], gap_mm=gaps[f.crease][s.name].gap_mm, depth_mm=comb.tooth_depth_mm,
-                    side_clearance_mm=comb.side_clearance_mm,
-                    extend_start_mm=ext if degree[f.vertices[0]] == 1 else 0.0,
-                    extend_end_mm=ext if degree[f.vertices[1]] == 1 else 0.0))
+            cuts = [crease_cut(f, layouts[f.crease], gap_mm=gaps[f.crease][s.name].gap_mm,
+                               depth_mm=comb.tooth_depth_mm, side_clearance_mm=comb.side_clearance_mm,
+                               extend_start_mm=extend[f.crease][0], extend_end_mm=extend[f.crease][1])
+                    for f in frames]
             pieces = panel_pieces(s.name, outline, faces, cuts)
             nominal.append(LayerCut(s, pieces, tuple(f"panel {i + 1}" for i in range(len(pieces)))))
         elif s.role == "adhesive":
             pieces = adhesive_pieces(s.name, faces, outline, frames, half_widths, inset_mm=fab.adhesive_inset_mm)
-            liner = (liner_strips(frames, half_widths, outline, extra_mm=fab.adhesive_inset_mm / 2)
+            liner = (liner_strips(frames, half_widths, outline, extra_mm=fab.adhesive_inset_mm / 2, extend=extend)
                      if s.name in liners else ())
             nominal.append(LayerCut(s, pieces, tuple(f"adhesive of panel {i + 1}" for i in range(len(pieces))),
                                     liner=liner))

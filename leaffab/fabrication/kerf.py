@@ -66,6 +66,8 @@ def check_features(kerf_mm: float, *, comb, gaps, pet=None, has_cuts: bool = Fal
 def check_pieces(kerf_mm: float, layer_name: str, names, nominal, compensated) -> None:
     """After compensation the pieces of a layer must stay apart, and opening each nominal piece by
     the kerf must not split it (a neck or bridge narrower than the kerf)."""
+    if not compensated:
+        return
     tree = STRtree(list(compensated))
     for i, j in zip(*tree.query(list(compensated), predicate="intersects")):
         if i < j:

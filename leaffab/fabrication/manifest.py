@@ -25,7 +25,7 @@ def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
             "role": s.role,
             "files": [f"{s.name}.{f}" for f in formats],
             "pieces": len(lc.pieces),
-            "bbox_mm": [_r(v) for v in union_all(list(lc.pieces)).bounds],
+            "bbox_mm": [_r(v) for v in union_all(list(lc.pieces)).bounds] if lc.pieces else None,
             "z_mm": [_r(s.z_bottom_mm), _r(s.z_top_mm)],
         }
         if lc.lines:

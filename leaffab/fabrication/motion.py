@@ -17,6 +17,7 @@ from leaffab.energy.springs import crease_angles
 from leaffab.kinematics.uniform import branch_limits, rho_boundary, rho_main
 
 _GRID = 2001
+_LEVELS = 3
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,20 +41,23 @@ def _uniform_angles(springs, psi, n: int, alpha: float) -> np.ndarray:
 
 def _branch_minimum(springs, lo: float, hi: float, n: int, alpha: float) -> float:
     """psi of the lowest energy on [lo, hi]; among equal energies the one nearest flat, so that a
-    crease system without stiffness is taken to rest flat rather than at a branch end."""
-    from scipy.optimize import minimize_scalar
+    crease system without stiffness is taken to rest flat rather than at a branch end.
 
+    A grid search zoomed in around the best point (three levels, ~1e-9 rad): the energy along the
+    path is smooth but may have kinks at psi = 0, where a bracketing optimiser gains nothing, and it
+    keeps scipy.optimize's import (0.3 s) out of ``leaffab cut``.
+    """
     psi = np.linspace(lo, hi, _GRID)
     e = springs.energy_J(_uniform_angles(springs, psi, n, alpha))
     tol = 1e-12 * max(1.0, float(np.max(np.abs(e))))
     ties = np.flatnonzero(e <= e.min() + tol)
     i = int(ties[np.argmin(np.abs(psi[ties]))])
-    if 0 < i < _GRID - 1 and e[i - 1] > e[i] + tol and e[i + 1] > e[i] + tol:
-        res = minimize_scalar(
-            lambda p: float(springs.energy_J(_uniform_angles(springs, p, n, alpha))[0]),
-            bounds=(psi[i - 1], psi[i + 1]), method="bounded", options={"xatol": 1e-10},
-        )
-        return float(res.x)
+    if ties[-1] - ties[0] > 2:
+        return float(psi[i])
+    for _ in range(_LEVELS - 1):
+        lo, hi = psi[max(i - 1, 0)], psi[min(i + 1, len(psi) - 1)]
+        psi = np.linspace(lo, hi, _GRID)
+        i = int(np.argmin(springs.energy_J(_uniform_angles(springs, psi, n, alpha))))
     return float(psi[i])
 
 

@@ -1,0 +1,269 @@
+"""`leaffab cut` on the paper prototype: every written file read back with real readers."""
+
+from __future__ import annotations
+
+import json
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+from shapely import STRtree, union_all
+from shapely.geometry import LineString
+from shapely.ops import substring
+
+from _cut_readback import cut_folder, read_dxf
+from leaffab.design import load_design
+from leaffab.pattern.geometry import leaf_out_pattern
+from leaffab.resources import template_path
+
+LAYERS = ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet"]
+SVG = "{http://www.w3.org/2000/svg}"
+INK = "{http://www.inkscape.org/namespaces/inkscape}"
+
+
+@pytest.fixture(scope="module")
+def design():
+    return load_design(template_path("paper-prototype"))
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    return cut_folder(tmp_path_factory, template_path("paper-prototype"))
+
+
+@pytest.fixture(scope="module")
+def manifest(out):
+    return json.loads((out / "manifest.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def dxf(out):
+    return {name: read_dxf(out / f"{name}.dxf") for name in LAYERS}
+
+
+@pytest.fixture(scope="module")
+def pattern():
+    return leaf_out_pattern(5, 70.0, 30.0)
+
+
+def crease_lines(pattern, roles=("main_inner", "main_outer", "sub", "boundary")):
+    v = pattern.vertices_mm
+    return [(r, LineString([v[a], v[b]])) for (a, b), r in zip(pattern.edges, pattern.edges_role) if r in roles]
+
+
+def test_every_layer_file_is_written_with_manifest_and_assembly(out):
+    names = {p.name for p in out.iterdir()}
+    assert names == {f"{n}.{ext}" for n in LAYERS for ext in ("dxf", "svg")} | {"manifest.json", "assembly.md"}
+
+
+def test_dxf_files_audit_clean_r2010_in_mm(dxf):
+    for name, (doc, *_rest) in dxf.items():
+        auditor = doc.audit()
+        assert not auditor.has_errors, (name, [str(e) for e in auditor.errors])
+        assert doc.dxfversion == "AC1024"
+        assert doc.header["$INSUNITS"] == 4 and doc.header["$MEASUREMENT"] == 1
+        wanted = {"CUT", "FRAME", "ENGRAVE"} | ({"LINER"} if name == "adta" else set())
+        assert wanted <= {layer.dxf.name for layer in doc.layers}
+        for e in doc.modelspace():
+            assert e.dxf.hasattr("true_color"), (name, e.dxftype())
+
+
+def test_every_cut_piece_is_a_valid_polygon_and_pieces_are_disjoint(dxf):
+    for name, (_doc, polys, *_r) in dxf.items():
+        pieces = polys["CUT"]
+        assert all(p.is_valid and p.area > 0 for p in pieces), name
+        tree = STRtree(pieces)
+        pairs = [(i, j) for i, j in zip(*tree.query(pieces, predicate="intersects")) if i < j]
+        assert pairs == [], name
+
+
+def test_paper_layers_have_one_piece_per_panel(dxf, pattern):
+    faces = pattern.panel_polygons()
+    for name in ("paper_bottom", "paper_top"):
+        pieces = dxf[name][1]["CUT"]
+        assert len(pieces) == 20
+        owners = sorted(max(range(20), key=lambda k: p.intersection(faces[k]).area) for p in pieces)
+        assert owners == list(range(20))
+
+
+def test_adhesives_stay_inside_the_leaf_and_out_of_every_crease_band(dxf, pattern, manifest, design):
+    outline = union_all(pattern.panel_polygons())
+    half_kerf = manifest["kerf_mm"] / 2
+    bands = {c["crease"]: c["band_half_width_mm"] for c in manifest["creases"]}
+    paper_gaps = outline.difference(union_all([p.buffer(-half_kerf, join_style="mitre")
+                                               for n in ("paper_bottom", "paper_top") for p in dxf[n][1]["CUT"]]))
+    for name in ("vhb", "adta"):
+        pieces = dxf[name][1]["CUT"]
+        assert len(pieces) == 20
+        for p in pieces:
+            assert outline.buffer(half_kerf + 1e-6).contains(p)
+            assert p.intersection(paper_gaps).area < 1e-9
+        # every crease band plus the inset is free of adhesive, measured from the crease line itself
+        inset = design.fabrication.adhesive_inset_mm
+        for (role, line), (label, h) in zip(crease_lines(pattern), bands.items()):
+            assert label.startswith(role)
+            # the compensated pieces reach kerf/2 into the band at its sides and ends
+            inner = substring(line, half_kerf, line.length - half_kerf)
+            band = inner.buffer(h + inset - half_kerf - 1e-4, cap_style="flat")  # manifest rounds to 1e-4
+            assert sum(p.intersection(band).area for p in pieces) < 1e-9, (name, label)
+
+
+def test_liner_strips_cover_the_top_paper_cuts_inside_the_leaf(dxf, pattern, manifest):
+    outline = union_all(pattern.panel_polygons())
+    liner = union_all(dxf["adta"][1]["LINER"])
+    half_kerf = manifest["kerf_mm"] / 2
+    top_cuts = outline.buffer(-1.0).difference(union_all([p.buffer(-half_kerf, join_style="mitre")
+                                                          for p in dxf["paper_top"][1]["CUT"]]))
+    assert top_cuts.difference(liner).area < 1e-6
+
+
+def test_one_nylon_piece_spans_every_crease(dxf, pattern):
+    pieces = dxf["nylon"][1]["CUT"]
+    assert len(pieces) == 1
+    for _role, line in crease_lines(pattern):
+        assert pieces[0].buffer(1e-6).contains(line)
+
+
+def test_pet_strips_follow_the_perforation_rule_of_design_notes_section_6(dxf, pattern, design, manifest):
+    pet = design.pet
+    alpha = math.pi / 5
+    half_kerf = manifest["kerf_mm"] / 2
+    # DESIGN-NOTES section 6, by hand: l = L2 - clearance / sin(alpha), m = floor(l / (c + g)), block centred
+    stop = pet.clearance_mm / math.sin(alpha)
+    ell = 30.0 - stop
+    m = math.floor(ell / (pet.cut_length_mm + pet.gap_mm))
+    first = stop + (ell - (m * pet.cut_length_mm + (m - 1) * pet.gap_mm)) / 2
+    expected = [(first + i * (pet.cut_length_mm + pet.gap_mm), first + i * (pet.cut_length_mm + pet.gap_mm)
+                 + pet.cut_length_mm) for i in range(m)]
+    strips = dxf["pet"][1]["CUT"]
+    cuts = [ln for layer, ln in dxf["pet"][2] if layer == "CUT"]
+    boundary = [line for role, line in crease_lines(pattern, ("boundary",))]
+    assert len(strips) == len(boundary) == 5
+    assert len(cuts) == 5 * m
+    for line in boundary:
+        (strip,) = [s for s in strips if s.buffer(1e-6).intersects(line.interpolate(0.5, normalized=True))]
+        covered = strip.buffer(-half_kerf, join_style="mitre").intersection(line)
+        assert covered.length == pytest.approx(ell, abs=1e-6)
+        on = sorted((line.project(c.boundary.geoms[0]), line.project(c.boundary.geoms[1]))
+                    for c in cuts if c.distance(line) < 1e-6)
+        got = [tuple(sorted(x)) for x in on]
+        assert np.allclose(got, [(a + half_kerf, b - half_kerf) for a, b in expected], atol=1e-6)
+    for entry in manifest["pet_creases"]:
+        assert entry["covered_length_mm"] == pytest.approx(ell, abs=1e-4)
+        assert entry["cuts"] == m
+        assert entry["w_eff_mm"] == pytest.approx(ell - m * pet.cut_length_mm, abs=1e-4)
+
+
+def test_pet_strips_keep_clearance_from_every_other_crease(dxf, pattern, design, manifest):
+    strips = dxf["pet"][1]["CUT"]
+    half_kerf = manifest["kerf_mm"] / 2
+    for role, line in crease_lines(pattern):
+        for s in strips:
+            nominal = s.buffer(-half_kerf, join_style="mitre")
+            if role == "boundary" and nominal.buffer(1e-6).intersects(line.interpolate(0.5, normalized=True)):
+                continue
+            assert nominal.distance(line) >= design.pet.clearance_mm - 1e-6
+
+
+def test_registration_holes_are_identical_on_every_layer_and_outside_the_part(dxf, pattern):
+    outline = union_all(pattern.panel_polygons())
+    holes = {name: sorted((round(c[0], 6), round(c[1], 6), round(r, 6)) for layer, c, r in d[3] if layer == "FRAME")
+             for name, d in dxf.items()}
+    first = holes["paper_bottom"]
+    assert len(first) >= 3
+    assert all(h == first for h in holes.values())
+    for x, y, r in first:
+        assert outline.distance(LineString([(x, y), (x, y)]).centroid) > r
+
+
+def test_label_and_scale_square_are_engraved(dxf, design):
+    for name, (_doc, polys, _lines, _circles, texts) in dxf.items():
+        square = [p for p in polys["ENGRAVE"]]
+        assert any(abs(p.area - 100.0) < 1e-9 for p in square), name
+        label = " ".join(t for layer, t in texts if layer == "ENGRAVE")
+        spec = next(s for s in design.layers if s.name == name)
+        for part in (name, spec.material, f"{spec.thickness_mm:g} mm", design.name):
+            assert part in label
+
+
+def test_manifest_matches_the_written_geometry(manifest, dxf, design):
+    assert [entry["name"] for entry in manifest["layers"]] == LAYERS
+    for entry, spec in zip(manifest["layers"], design.layers):
+        assert (entry["material"], entry["thickness_mm"], entry["role"]) == (spec.material, spec.thickness_mm, spec.role)
+        assert entry["files"] == [f"{spec.name}.dxf", f"{spec.name}.svg"]
+        pieces = dxf[spec.name][1]["CUT"]
+        assert entry["pieces"] == len(pieces)
+        assert entry["bbox_mm"] == pytest.approx(list(union_all(pieces).bounds), abs=1e-3)
+
+
+def _rho_main_closed(psi, alpha):
+    # eq. (uni_cond) solved numerically: cos(psi) - tan(alpha) sin(psi) sin(r/2) = cos(r/2)
+    return brentq(lambda r: math.cos(psi) - math.tan(alpha) * math.sin(psi) * math.sin(r / 2) - math.cos(r / 2),
+                  1e-9, math.pi - 1e-9)
+
+
+def test_comb_gaps_follow_the_thickness_rule_from_the_stable_states(manifest, design):
+    alpha = math.pi / 5
+    psi = math.radians(71.8) / 2  # boundary-only stiffness: minima at psi = +-rest/2 (DESIGN-NOTES 6)
+    assert manifest["stable_psi_deg"] == pytest.approx([-35.9, 35.9], abs=1e-4)  # rounded to 1e-4
+    rho_m = _rho_main_closed(psi, alpha)
+    rho_s = 2 * math.atan(math.tan(rho_m / 2) / math.cos(alpha))
+    margin = math.radians(design.fabrication.fold_margin_deg)
+    t_top = 0.025 / 2 + 0.15 + 0.5   # nylon mid-plane to the top paper's top face
+    t_bottom = 0.025 / 2 + 0.05 + 0.5
+    clear = design.fabrication.comb.side_clearance_mm
+    expect = {
+        "main_inner": {"paper_top": 2 * t_top * math.tan((rho_m + margin) / 2), "paper_bottom": clear},
+        "main_outer": {"paper_bottom": 2 * t_bottom * math.tan((rho_m + margin) / 2), "paper_top": clear},
+        "sub": {"paper_top": 2 * t_top * math.tan((rho_s + margin) / 2), "paper_bottom": clear},
+        "boundary": {"paper_bottom": 2 * t_bottom * math.tan((2 * psi + margin) / 2), "paper_top": clear},
+    }
+    for c in manifest["creases"]:
+        role = c["crease"].split()[0]
+        assert c["gaps_mm"] == pytest.approx(expect[role], abs=2e-4), c["crease"]
+
+
+def test_written_comb_gap_across_a_column_is_the_rule_gap_less_the_kerf(dxf, manifest, pattern):
+    kerf = manifest["kerf_mm"]
+    entry = manifest["creases"][0]  # main_inner O-A1 on the +x axis: y across, x along
+    assert entry["crease"] == "main_inner O-A1"
+    for layer in ("paper_top", "paper_bottom"):
+        pieces = union_all(dxf[layer][1]["CUT"])
+        widths = []
+        for x in np.linspace(20.0, 60.0, 81):
+            cross = LineString([(x, -8.0), (x, 8.0)]).difference(pieces)
+            widths += [g.length for g in getattr(cross, "geoms", [cross]) if g.length > 1e-9]
+        # a cross-section through a column's middle crosses exactly the rule's gap (less the kerf)
+        assert any(abs(w - (entry["gaps_mm"][layer] - kerf)) < 1e-4 for w in widths), layer
+
+
+def test_svg_files_are_sized_in_mm_with_one_inkscape_layer_per_dxf_layer(out, dxf):
+    for name in LAYERS:
+        root = ET.parse(out / f"{name}.svg").getroot()
+        w, h = root.get("width"), root.get("height")
+        assert w.endswith("mm") and h.endswith("mm")
+        vb = [float(v) for v in root.get("viewBox").split()]
+        assert vb[:2] == [0, 0] and vb[2] == pytest.approx(float(w[:-2])) and vb[3] == pytest.approx(float(h[:-2]))
+        groups = {g.get(f"{INK}label"): g for g in root.iter(f"{SVG}g") if g.get(f"{INK}groupmode") == "layer"}
+        doc = dxf[name][0]
+        assert set(groups) == {layer.dxf.name for layer in doc.layers} - {"0", "Defpoints"}
+        colors = {"CUT": "#ff0000", "FRAME": "#0000ff", "ENGRAVE": "#000000", "LINER": "#00ff00"}
+        for label, g in groups.items():
+            assert g.get("stroke") == colors[label] and g.get("stroke-width") == "0.025"
+        assert len(groups["CUT"].findall(f"{SVG}polygon")) == len(dxf[name][1]["CUT"])
+        assert len(groups["CUT"].findall(f"{SVG}line")) == len([1 for layer, _ in dxf[name][2] if layer == "CUT"])
+
+
+def test_same_design_gives_byte_identical_files(tmp_path_factory, out):
+    again = cut_folder(tmp_path_factory, template_path("paper-prototype"))
+    for p in out.iterdir():
+        assert (again / p.name).read_bytes() == p.read_bytes(), p.name
+
+
+def test_assembly_lists_the_stacking_steps_in_order(out):
+    text = (out / "assembly.md").read_text()
+    order = [text.index(f"`{n}`", text.index("## Steps")) for n in ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet"]]
+    assert order == sorted(order)
+    assert "LINER" in text
