@@ -118,11 +118,12 @@ def crease_cut(frame, layout: CombLayout, *, gap_mm: float, depth_mm: float, sid
         lQ, rQ = state_edges(kinds[k], gap_mm, depth_mm)
         c = bounds[k]
         # One panel before the boundary and the other after it come closer than the clearance
-        # (they overlap, or pass corner to corner): a slot across that y-range keeps them sc apart.
+        # (they overlap, or pass corner to corner): a slot sc wide across that y-range, reaching sc
+        # beyond it, keeps every corner of one at least sc from the other.
         for left_edge, right_edge in ((lP, rQ), (lQ, rP)):
             if left_edge - right_edge < sc:
                 lo, hi = sorted((left_edge, right_edge))
-                parts.append(frame.rect(c - sc / 2, c + sc / 2, lo - sc / 2, hi + sc / 2))
+                parts.append(frame.rect(c - sc / 2, c + sc / 2, lo - sc, hi + sc))
     return shapely.union_all(parts)
 
 

@@ -78,6 +78,7 @@ def check_pieces(kerf_mm: float, layer_name: str, names, nominal, compensated) -
     h = kerf_mm / 2
     for name, p in zip(names, nominal):
         opened = p.buffer(-h, join_style="mitre").buffer(h, join_style="mitre")
-        parts = [q for q in getattr(opened, "geoms", [opened]) if q.area > math.pi * h * h]
+        # parts smaller than a kerf-wide dot (or than 0.001 mm^2) are buffer noise, not features
+        parts = [q for q in getattr(opened, "geoms", [opened]) if q.area > max(math.pi * h * h, 1e-3)]
         if len(parts) != 1:
             raise _fail(kerf_mm, f"a neck of {name} on layer {layer_name}")

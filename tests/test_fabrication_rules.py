@@ -1,0 +1,149 @@
+"""The thickness rule against an independent rigid-rotation check, and the errors a user sees."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+
+import pytest
+
+from leaffab.cli import main
+from leaffab.design import design_from_dict
+from leaffab.design.model import LayerSpec
+from leaffab.errors import LeaffabError
+from leaffab.fabrication.collision import check_crease
+from leaffab.fabrication.gaps import thickness_gap_mm
+from leaffab.fabrication.stack import StackLayer
+from leaffab.resources import template_path
+
+
+def _slab(name, z0, z1):
+    return StackLayer(LayerSpec(name, "paper", z1 - z0, "panel"), 0, z0, z1)
+
+
+@pytest.mark.parametrize("rho_deg", [30.0, 90.0, 140.0, 170.0])
+def test_gap_of_the_thickness_rule_is_exactly_where_rigid_panels_first_touch(rho_deg):
+    top = _slab("top", 0.1, 0.6)
+    rho = math.radians(rho_deg)
+    gap = thickness_gap_mm(0.6, rho)
+    check_crease(label="c", layers=[top], gaps={"top": gap}, depth_mm=1.5, adhesive_edge_mm=gap + 5,
+                 valley_rad=rho, mountain_rad=0.0)
+    with pytest.raises(LeaffabError, match="crease c, layer top"):
+        check_crease(label="c", layers=[top], gaps={"top": gap * 0.97}, depth_mm=1.5, adhesive_edge_mm=gap + 5,
+                     valley_rad=rho, mountain_rad=0.0)
+
+
+def test_layer_outside_the_fold_never_collides_with_only_clearance():
+    bottom = _slab("bottom", -0.6, -0.1)
+    check_crease(label="c", layers=[bottom], gaps={"bottom": 0.2}, depth_mm=1.5, adhesive_edge_mm=5,
+                 valley_rad=math.radians(175), mountain_rad=0.0)
+
+
+def _design(**changes):
+    data = tomllib.loads(template_path("paper-prototype").read_text())
+    for dotted, value in changes.items():
+        node = data
+        *path, key = dotted.split(".")
+        for p in path:
+            node = node[p]
+        node[key] = value
+    return data
+
+
+def _write(tmp_path, data):
+    lines = []
+
+    def emit(prefix, table):
+        scalars = {k: v for k, v in table.items() if not isinstance(v, (dict, list)) or
+                   (isinstance(v, list) and not (v and isinstance(v[0], dict)))}
+        if prefix:
+            lines.append(f"[{prefix}]")
+        for k, v in scalars.items():
+            lines.append(f"{k} = {_toml(v)}")
+        for k, v in table.items():
+            if isinstance(v, dict):
+                emit(f"{prefix}.{k}" if prefix else k, v)
+            elif isinstance(v, list) and v and isinstance(v[0], dict):
+                for item in v:
+                    lines.append(f"[[{k}]]")
+                    lines.extend(f"{a} = {_toml(b)}" for a, b in item.items())
+
+    emit("", data)
+    p = tmp_path / "d.toml"
+    p.write_text("\n".join(lines) + "\n")
+    return p
+
+
+def _toml(v):
+    if isinstance(v, str):
+        return f'"{v}"'
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml(x) for x in v) + "]"
+    return repr(v)
+
+
+def _cut_error(tmp_path, capsys, data, *extra):
+    path = _write(tmp_path, data)
+    code = main(["cut", str(path), "-o", str(tmp_path / "out"), *extra])
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("leaffab: error: ") and err.count("\n") == 1, err
+    assert not (tmp_path / "out").exists()
+    return err
+
+
+def test_fold_beyond_180_deg_names_crease_and_layer(tmp_path, capsys):
+    err = _cut_error(tmp_path, capsys, _design(**{"fabrication.fold_margin_deg": 60.0}))
+    assert "crease main_inner O-A1, layer paper_top" in err and "189.8 deg >= 180 deg" in err
+
+
+def test_comb_collision_across_the_hinge_names_crease_and_layers(tmp_path, capsys):
+    data = _design()
+    data["layers"][4]["thickness_mm"] = 1.2
+    err = _cut_error(tmp_path, capsys, data)
+    assert "crease main_inner O-A1, layer paper_top: collides with layer paper_bottom" in err
+
+
+def test_kerf_wider_than_a_feature_names_kerf_and_feature(tmp_path, capsys):
+    err = _cut_error(tmp_path, capsys, _design(), "--kerf", "0.25")
+    assert "kerf_mm 0.25" in err and "side_clearance_mm" in err
+
+
+def test_too_small_sheet_names_the_size_needed(tmp_path, capsys):
+    err = _cut_error(tmp_path, capsys, _design(**{"fabrication.sheet_mm": [300.0, 300.0]}))
+    assert "sheet_mm [300, 300]" in err and "needs a sheet of at least 337.5 x 368.4 mm" in err
+
+
+def test_layer_name_of_another_output_is_refused(tmp_path, capsys):
+    data = _design()
+    data["layers"][0]["name"] = "manifest"
+    err = _cut_error(tmp_path, capsys, data)
+    assert "'manifest'" in err and "reserved" in err
+
+
+def test_unknown_format_is_refused(tmp_path, capsys):
+    err = _cut_error(tmp_path, capsys, _design(), "--format", "dxf,pdf")
+    assert "--format dxf,pdf" in err
+
+
+def test_short_crease_without_room_for_two_teeth_names_it(tmp_path, capsys):
+    err = _cut_error(tmp_path, capsys, _design(**{"fabrication.comb.tooth_pitch_mm": 4.0}))
+    assert "crease sub A1-D1" in err and "tooth_pitch_mm 4" in err
+
+
+def test_cut_writes_only_the_requested_format(tmp_path):
+    assert main(["cut", str(template_path("paper-prototype")), "-o", str(tmp_path), "--format", "svg"]) == 0
+    assert sorted(p.suffix for p in tmp_path.iterdir()) == [".json", ".md"] + [".svg"] * 6
+
+
+def test_build_includes_the_cut_files(tmp_path):
+    assert main(["build", "-o", str(tmp_path)]) == 0
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {"pattern.fold", "pattern.svg", "manifest.json", "assembly.md", "paper_top.dxf", "pet.svg"} <= names
+
+
+def test_design_without_pet_creases_still_cuts_every_layer(tmp_path):
+    d = design_from_dict(_design(**{"pet.creases": []}))
+    from leaffab.fabrication.cutset import cut_outputs
+
+    out = cut_outputs(d, formats=("dxf",))
+    assert "pet.dxf" in out and b"LWPOLYLINE" in out["paper_top.dxf"]
