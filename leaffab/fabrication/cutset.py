@@ -15,7 +15,7 @@ from leaffab.fabrication.comb import band_half_width_mm, comb_layout, crease_cut
 from leaffab.fabrication.frames import crease_frames
 from leaffab.fabrication.gaps import layer_gap
 from leaffab.fabrication.hinge import hinge_pieces
-from leaffab.fabrication.kerf import check_features, check_pieces, offset_polygon, shorten_line
+from leaffab.fabrication.kerf import check_features, check_pieces, offset_polygon, shorten_line, snap
 from leaffab.fabrication.marks import check_sheet, marks_for
 from leaffab.fabrication.motion import fold_ranges
 from leaffab.fabrication.panels import panel_pieces
@@ -157,6 +157,8 @@ def fabricate(design, *, kerf_mm: float | None = None) -> Fabrication:
     check_features(kerf, comb=comb, gaps={(f.label, k): g.gap_mm for f in frames for k, g in gaps[f.crease].items()},
                    pet=design.pet, has_cuts=any(st.cuts for st in strips))
     h = kerf / 2
+    nominal = [LayerCut(lc.layer, tuple(snap(p) for p in lc.pieces), lc.names, lc.lines,
+                        tuple(snap(p) for p in lc.liner)) for lc in nominal]
     compensated = []
     for lc in nominal:
         pieces = tuple(offset_polygon(p, h) for p in lc.pieces)

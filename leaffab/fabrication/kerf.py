@@ -12,10 +12,21 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import shapely
 from shapely import STRtree
 from shapely.geometry import Polygon
 
 from leaffab.errors import LeaffabError
+
+
+GRID_MM = 1e-6
+
+
+def snap(poly: Polygon) -> Polygon:
+    """The polygon on a 1 nm grid: boolean operations leave edges of ~1e-16 mm where three
+    boundaries meet at one point (a PET strip's tip), and a mitred offset would blunt such a
+    corner instead of extending it."""
+    return shapely.set_precision(poly, GRID_MM)
 
 
 def offset_polygon(poly: Polygon, half_kerf_mm: float) -> Polygon:
