@@ -1,0 +1,113 @@
+"""Applying a crease calibration to a design's PET creases (DESIGN-NOTES sections 6 and 7).
+
+A calibration gives the sample's stiffness per width and its rest angle as a positive fold angle;
+the crease it is applied to decides the sign: a mountain crease (boundary, outer main) rests at
+minus that angle.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from leaffab.design import CreaseSpec, Design
+from leaffab.errors import LeaffabError
+
+SECTION_OF_ROLE = {"boundary": "boundary", "main_inner": "main", "main_outer": "main", "sub": "sub"}
+_SIGN = {"boundary": -1.0, "main": 1.0, "sub": 1.0}  # main: inner valley rests at +r, outer at -r
+
+
+@dataclass(frozen=True)
+class CalibrationValues:
+    """Stiffness per width (N mm/rad/mm) and rest angle (deg, positive) with standard errors."""
+
+    kappa_per_width: float
+    kappa_per_width_stderr: float
+    rest_angle_deg: float
+    rest_angle_stderr_deg: float
+    source: str
+
+    def to_json_dict(self) -> dict:
+        return {
+            "kappa_per_width": {"value": self.kappa_per_width, "stderr": self.kappa_per_width_stderr,
+                                "unit": "N*mm/rad/mm"},
+            "rest_angle": {"value": self.rest_angle_deg, "stderr": self.rest_angle_stderr_deg, "unit": "deg"},
+            "source": self.source,
+        }
+
+
+def from_cal_json(obj: dict, *, where: str) -> CalibrationValues:
+    """Read the values leaffab needs from a CAL.json object (``leaffab calibrate`` output)."""
+    try:
+        kpw = obj["kappa_per_width"]
+        rest = obj["rest_angle"]
+        values = (float(kpw["value"]), float(kpw.get("stderr") or 0.0), float(rest["value"]),
+                  float(rest.get("stderr") or 0.0))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise LeaffabError(f"{where}: not a leaffab calibration (missing or bad key {exc})") from None
+    if values[0] < 0 or not 0 <= values[2] <= 180:
+        raise LeaffabError(f"{where}: kappa_per_width must be >= 0 and rest_angle in [0, 180] deg")
+    src = obj.get("source")
+    label = src.get("file", where) if isinstance(src, dict) else where
+    return CalibrationValues(*values, source=str(label))
+
+
+def load_calibration(path: str | Path, design: Design | None = None) -> CalibrationValues:
+    """A calibration from a CAL.json file, or from a test CSV calibrated on the fly with the
+    design's ``[calibration]`` fixture values."""
+    p = Path(path)
+    if not p.exists():
+        raise LeaffabError(f"{p}: calibration file does not exist")
+    if p.suffix.lower() == ".json":
+        try:
+            obj = json.loads(p.read_text(encoding="utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise LeaffabError(f"{p}: not a JSON calibration file: {exc}") from None
+        if not isinstance(obj, dict):
+            raise LeaffabError(f"{p}: not a leaffab calibration (expected a JSON object)")
+        return from_cal_json(obj, where=str(p))
+    from leaffab.calibration import calibrate_file
+
+    cal = design.calibration if design is not None else None
+    if cal is None:
+        raise LeaffabError(
+            f"{p}: calibrating a CSV needs the fixture values; give them in the design's [calibration] "
+            "section (width_mm, ...) or run 'leaffab calibrate' first and pass its CAL.json"
+        )
+    result = calibrate_file(p, **_fixture_kwargs(cal))
+    return from_cal_json(result.to_json_dict(), where=str(p))
+
+
+def _fixture_kwargs(cal) -> dict:
+    kw = {"width_mm": cal.width_mm, "flap_length_mm": cal.flap_length_mm, "initial_angle_deg": cal.initial_angle_deg}
+    columns = {k: getattr(cal, f"{k}_col") for k in ("displacement", "force", "cycle", "angle", "moment")}
+    kw["columns"] = {k: v for k, v in columns.items() if v}
+    return kw
+
+
+def design_calibration(design: Design):
+    """The full calibration result for the design's own ``[calibration]`` section, or None."""
+    if design.calibration is None:
+        return None
+    from leaffab.calibration import calibrate_file
+
+    return calibrate_file(design.calibration.data, **_fixture_kwargs(design.calibration))
+
+
+def apply_calibration(design: Design, cal: CalibrationValues, *, kappa_per_width: float | None = None,
+                      rest_angle_deg: float | None = None) -> Design:
+    """The design with every PET crease section set to the calibrated spring.
+
+    ``kappa_per_width`` / ``rest_angle_deg`` override the calibration's values (used to propagate
+    its standard errors and to sweep the rest angle).
+    """
+    if not design.pet.creases:
+        raise LeaffabError(f"{design.source or design.name}: [pet] creases is empty, so a calibration has no crease to apply to")
+    kpw = cal.kappa_per_width if kappa_per_width is None else kappa_per_width
+    rest = cal.rest_angle_deg if rest_angle_deg is None else rest_angle_deg
+    creases = dict(design.creases)
+    for role in design.pet.creases:
+        section = SECTION_OF_ROLE[role]
+        creases[section] = CreaseSpec(kappa=None, kappa_per_width=kpw, rest_angle_deg=_SIGN[section] * rest)
+    return replace(design, creases=creases)

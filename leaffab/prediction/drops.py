@@ -1,0 +1,73 @@
+"""Drop-test results (``--drops FILE.csv``, columns ``height_mm,outcome``) and their agreement with
+a predicted threshold."""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+from leaffab.errors import LeaffabError
+
+OUTCOMES = ("no_trigger", "grasp", "trigger_no_hold")
+"""The paper's three drop outcomes (Fig 4c: cross, circle, triangle)."""
+
+
+@dataclass(frozen=True)
+class Drop:
+    height_mm: float
+    outcome: str
+
+    @property
+    def triggered(self) -> bool:
+        return self.outcome != "no_trigger"
+
+
+def read_drops(path: str | Path) -> tuple[Drop, ...]:
+    """Read a drop-test CSV with a header ``height_mm,outcome``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "d.csv"
+    >>> _ = p.write_text("height_mm,outcome\\n360,grasp\\n")
+    >>> read_drops(p)
+    (Drop(height_mm=360.0, outcome='grasp'),)
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise LeaffabError(f"{p}: drop-test file does not exist") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise LeaffabError(f"{p}: cannot read drop-test file: {exc}") from None
+    rows = list(csv.reader(line for line in text.splitlines() if line.strip()))
+    if not rows:
+        raise LeaffabError(f"{p}: empty drop-test file; expected columns height_mm,outcome")
+    header = [h.strip().lower() for h in rows[0]]
+    for col in ("height_mm", "outcome"):
+        if col not in header:
+            raise LeaffabError(f"{p}: no column {col!r} (expected columns height_mm,outcome)")
+    ih, io = header.index("height_mm"), header.index("outcome")
+    drops = []
+    for lineno, row in enumerate(rows[1:], start=2):
+        try:
+            h = float(row[ih])
+        except (ValueError, IndexError):
+            raise LeaffabError(f"{p}: line {lineno}: column 'height_mm' is not a number") from None
+        if not h >= 0:
+            raise LeaffabError(f"{p}: line {lineno}: height_mm must be >= 0, got {h:g}")
+        outcome = row[io].strip().lower() if io < len(row) else ""
+        if outcome not in OUTCOMES:
+            raise LeaffabError(f"{p}: line {lineno}: outcome {outcome!r} is not one of {', '.join(OUTCOMES)}")
+        drops.append(Drop(h, outcome))
+    if not drops:
+        raise LeaffabError(f"{p}: no drop results below the header")
+    return tuple(drops)
+
+
+def agreement(drops: tuple[Drop, ...], threshold_height_m: float) -> tuple[int, int]:
+    """(trials that agree with the prediction, all trials): a drop from at least the threshold
+    height should trigger the grasp, one from below should not."""
+    agree = sum((d.height_mm / 1000.0 >= threshold_height_m) == d.triggered for d in drops)
+    return agree, len(drops)
