@@ -1,0 +1,272 @@
+"""Calibrate a crease from a cyclic single-crease test: stiffness per width and rest angle.
+
+As in the paper (and DESIGN-NOTES section 7): the linear torsion spring is fitted to the loading
+branch of the last complete cycle; every earlier cycle is fitted too, to show whether the sample
+has settled.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from leaffab.calibration import cycles as cyc
+from leaffab.calibration import fit
+from leaffab.calibration.csvread import TestData, load_test
+from leaffab.calibration.fixture import crease_moment_Nmm, fold_angle_rad
+from leaffab.errors import LeaffabError
+
+KAPPA_UNIT = "N*mm/rad/mm"
+# The sample has not settled when the last SETTLE_SHARE of cycles still drift by more than this.
+SETTLE_SHARE = 0.10
+SETTLE_K_REL = 0.01
+SETTLE_REST_DEG = 0.5
+COLUMN_ROLES = ("displacement", "force", "cycle", "angle", "moment")
+
+
+@dataclass(frozen=True)
+class CycleFit:
+    """The spring fitted to one cycle's loading branch."""
+
+    number: int
+    stiffness_Nmm_per_rad: float
+    rest_angle_deg: float
+    points: int
+
+
+@dataclass(frozen=True, eq=False)
+class Curves:
+    """What the figure draws: every row's angle and moment, the cycles, and the fitted rows."""
+
+    angle_rad: np.ndarray
+    moment_Nmm: np.ndarray
+    cycles: tuple[cyc.Cycle, ...]
+    fitted_rows: np.ndarray
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """A calibrated crease. ``to_json_dict()`` is the ``CAL.json`` contract."""
+
+    kappa_per_width: float  # N*mm/rad per mm of width
+    kappa_per_width_stderr: float
+    rest_angle_deg: float  # positive fold angle: the sample's own rest state
+    rest_angle_stderr_deg: float
+    stiffness_Nmm_per_rad: float
+    sample_width_mm: float
+    cycles_found: int
+    cycle_used: int
+    points_fitted: int
+    r_squared: float
+    warnings: tuple[str, ...]
+    source_file: str
+    source_sha256: str
+    cycle_fits: tuple[CycleFit, ...] = field(repr=False)
+    curves: Curves = field(repr=False, compare=False)
+    notes: tuple[str, ...] = ()  # how the data were read (for the summary, not the contract)
+
+    def to_json_dict(self) -> dict:
+        """The ``CAL.json`` / ``--json`` document (issue 6 Contract)."""
+        return {
+            "kappa_per_width": {"value": self.kappa_per_width, "stderr": self.kappa_per_width_stderr,
+                                "unit": KAPPA_UNIT},
+            "rest_angle": {"value": self.rest_angle_deg, "stderr": self.rest_angle_stderr_deg, "unit": "deg"},
+            "stiffness_Nmm_per_rad": self.stiffness_Nmm_per_rad,
+            "sample_width_mm": self.sample_width_mm,
+            "cycles_found": self.cycles_found,
+            "cycle_used": self.cycle_used,
+            "points_fitted": self.points_fitted,
+            "r_squared": self.r_squared,
+            "warnings": list(self.warnings),
+            "source": {"file": self.source_file, "sha256": self.source_sha256},
+        }
+
+    def summary(self) -> str:
+        """A few lines with units, for the terminal."""
+        lines = [
+            f"{self.source_file}: cycle {self.cycle_used} of {self.cycles_found} complete cycles, "
+            f"{self.points_fitted} points on its loading branch (R^2 = {self.r_squared:.4f})",
+            f"  kappa_per_width  {self.kappa_per_width:.4g} +- {self.kappa_per_width_stderr:.2g} {KAPPA_UNIT}",
+            f"  rest angle       {self.rest_angle_deg:.2f} +- {self.rest_angle_stderr_deg:.2g} deg",
+            f"  stiffness k      {self.stiffness_Nmm_per_rad:.4g} N*mm/rad over {self.sample_width_mm:g} mm width",
+        ]
+        lines += [f"  note: {n}" for n in self.notes]
+        lines += [f"  warning: {w}" for w in self.warnings]
+        return "\n".join(lines)
+
+
+def _oriented(values: np.ndarray, loaded: np.ndarray) -> tuple[np.ndarray, bool]:
+    """``values`` with the sign that makes them positive where the sample is most loaded."""
+    flip = bool(np.median(values[loaded]) < 0)
+    return (-values if flip else values), flip
+
+
+def _angle_and_moment(data: TestData, *, flap_length_mm: float | None, initial_angle_deg: float | None,
+                      notes: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    where = str(data.path)
+    if data.displacement_mm is not None and data.force_N is not None and (
+            flap_length_mm is not None or initial_angle_deg is not None
+            or data.angle_rad is None or data.moment_Nmm is None):
+        if flap_length_mm is None or initial_angle_deg is None:
+            raise LeaffabError(f"{where}: displacement and force need the fixture: give --flap-length and "
+                               "--initial-angle (or [calibration] flap_length_mm and initial_angle_deg)")
+        force = data.force_N
+        if not np.any(force):
+            raise LeaffabError(f"{where}: {data.label('force')} is zero in every row; nothing was measured")
+        loaded = np.abs(force) >= np.percentile(np.abs(force), 95)
+        force, flipped_f = _oriented(force, loaded)
+        disp, flipped_d = _oriented(data.displacement_mm, loaded)
+        if flipped_f:
+            notes.append(f"{data.label('force')} is negative in compression; its sign was flipped")
+        if flipped_d:
+            notes.append(f"{data.label('displacement')} is negative in compression; its sign was flipped")
+        rho = fold_angle_rad(disp, flap_length_mm=flap_length_mm,
+                             initial_angle_rad=math.radians(initial_angle_deg), where=f"{where}: "
+                             f"{data.label('displacement')}")
+        return rho, crease_moment_Nmm(force, rho, flap_length_mm=flap_length_mm)
+    if data.angle_rad is not None and data.moment_Nmm is not None:
+        moment = data.moment_Nmm
+        if not np.any(moment):
+            raise LeaffabError(f"{where}: {data.label('moment')} is zero in every row; nothing was measured")
+        loaded = np.abs(moment) >= np.percentile(np.abs(moment), 95)
+        moment, flipped = _oriented(moment, loaded)
+        if flipped:
+            notes.append(f"{data.label('moment')} is negative under load; its sign was flipped")
+        angle = data.angle_rad
+        if np.median(angle) < 0:
+            angle = -angle
+            notes.append(f"{data.label('angle')} is negative; the fold angle was taken as its magnitude")
+        return angle, moment
+    names = ", ".join(repr(c) for c in sorted({c.header for c in data.columns.values()})) or "none recognised"
+    if data.force_N is None and data.moment_Nmm is None:
+        missing = "no force column (looked for 'load' or 'force' in the names; name it with --force-col)"
+    elif data.force_N is not None:
+        missing = "no displacement column (looked for extension, displacement, position; name it with " \
+                  "--displacement-col)"
+    elif data.angle_rad is None:
+        missing = "a moment column but no angle column (name it with --angle-col)"
+    else:  # pragma: no cover - every combination is covered above
+        missing = "no usable columns"
+    raise LeaffabError(f"{where}: {missing}; recognised columns: {names}")
+
+
+def calibrate_file(path: str | Path, *, width_mm: float, flap_length_mm: float | None = None,
+                   initial_angle_deg: float | None = None,
+                   columns: dict[str, str | None] | None = None) -> CalibrationResult:
+    """Calibrate a crease from a cyclic test export.
+
+    Parameters
+    ----------
+    path
+        CSV export with displacement and force (then ``flap_length_mm`` and ``initial_angle_deg``
+        give the fixture of DESIGN-NOTES section 7) or with fold angle and crease moment.
+    width_mm
+        Crease width of the sample; ``kappa_per_width = k / width_mm``.
+    columns
+        Role (``displacement``, ``force``, ``cycle``, ``angle``, ``moment``) -> column name, for
+        columns whose names are not recognised.
+
+    Returns
+    -------
+    CalibrationResult
+        Fit of ``M = k (rest - rho)`` on the loading branch of the last complete cycle.
+    """
+    p = Path(path)
+    if not (width_mm > 0 and math.isfinite(width_mm)):
+        raise LeaffabError(f"--width {width_mm:g}: the sample width must be > 0 mm")
+    if flap_length_mm is not None and not (flap_length_mm > 0 and math.isfinite(flap_length_mm)):
+        raise LeaffabError(f"--flap-length {flap_length_mm:g}: the flap length must be > 0 mm")
+    if initial_angle_deg is not None and not 0 < initial_angle_deg < 180:
+        raise LeaffabError(f"--initial-angle {initial_angle_deg:g}: the initial fold angle must be in "
+                           "(0, 180) deg")
+    unknown = set(columns or {}) - set(COLUMN_ROLES)
+    if unknown:
+        raise ValueError(f"unknown column roles {sorted(unknown)}")
+    data = load_test(p, columns=columns)
+    if data.rows < 3:
+        raise LeaffabError(f"{p}: only {data.rows} data row{'s' if data.rows != 1 else ''}; a cyclic test "
+                           "needs many rows")
+    notes: list[str] = []
+    angle, moment = _angle_and_moment(data, flap_length_mm=flap_length_mm, initial_angle_deg=initial_angle_deg,
+                                      notes=notes)
+    cycles, cycle_notes = cyc.split_cycles(-angle, data.cycle)
+    notes += cycle_notes
+    complete = [c for c in cycles if c.complete]
+    if not complete:
+        raise LeaffabError(f"{p}: no complete loading cycle found (the sample must be loaded and unloaded "
+                           "at least once)")
+    warnings: list[str] = []
+    if cycles[-1] is not complete[-1] and not cycles[-1].complete:
+        warnings.append(f"the last cycle ({cycles[-1].number}) is incomplete and was dropped; cycle "
+                        f"{complete[-1].number} was used")
+    sigma = fit.noise_sigma(moment)
+    fits: list[tuple[cyc.Cycle, fit.LineFit]] = []
+    for c in complete:
+        branch = c.loading
+        f = fit.fit_loading(angle[branch], moment[branch],
+                            floor_Nmm=fit.noise_floor(moment[branch], sigma_Nmm=sigma))
+        if f is not None:
+            fits.append((c, f))
+    last = complete[-1]
+    if not fits or fits[-1][0] is not last:
+        what = data.label("force") if data.force_N is not None else data.label("moment")
+        raise LeaffabError(f"{p}: cycle {last.number} has no loading above the noise floor of {what}")
+    final = fits[-1][1]
+    cycle_fits = tuple(CycleFit(c.number, f.stiffness_Nmm_per_rad, math.degrees(f.rest_rad), f.points)
+                       for c, f in fits)
+    warnings += _settling_warnings(cycle_fits)
+    k = final.stiffness_Nmm_per_rad
+    return CalibrationResult(
+        kappa_per_width=k / width_mm,
+        kappa_per_width_stderr=final.stiffness_stderr / width_mm,
+        rest_angle_deg=math.degrees(final.rest_rad),
+        rest_angle_stderr_deg=math.degrees(final.rest_stderr_rad),
+        stiffness_Nmm_per_rad=k,
+        sample_width_mm=float(width_mm),
+        cycles_found=len(complete),
+        cycle_used=last.number,
+        points_fitted=final.points,
+        r_squared=final.r_squared,
+        warnings=tuple(warnings),
+        source_file=p.name,
+        source_sha256=data.sha256,
+        cycle_fits=cycle_fits,
+        curves=Curves(angle, moment, tuple(cycles), last.start + final.fitted),
+        notes=tuple(notes),
+    )
+
+
+def _settling_warnings(cycle_fits: tuple[CycleFit, ...]) -> list[str]:
+    """Warn when the last 10 % of cycles still drift by > 1 % in k or > 0.5 deg in the rest angle."""
+    n = max(2, math.ceil(SETTLE_SHARE * len(cycle_fits)))
+    if len(cycle_fits) < 3:
+        return [] if len(cycle_fits) > 1 else ["only one cycle was fitted; whether the sample has settled "
+                                               "cannot be checked"]
+    window = cycle_fits[-n:]
+    numbers = np.array([c.number for c in window])
+    k = np.array([c.stiffness_Nmm_per_rad for c in window])
+    rest = np.array([c.rest_angle_deg for c in window])
+    dk = fit.drift(numbers, k) / k[-1]
+    drest = fit.drift(numbers, rest)
+    out = []
+    span = f"cycles {window[0].number}-{window[-1].number}"
+    if abs(dk) > SETTLE_K_REL:
+        out.append(f"the sample has not settled: k drifts by {100 * dk:+.1f} % over {span} (more than "
+                   f"{100 * SETTLE_K_REL:g} %)")
+    if abs(drest) > SETTLE_REST_DEG:
+        out.append(f"the sample has not settled: the rest angle drifts by {drest:+.2f} deg over {span} (more "
+                   f"than {SETTLE_REST_DEG:g} deg)")
+    return out
+
+
+def calibrate_design(design) -> CalibrationResult:
+    """Run the calibration a design names in ``[calibration]`` (its ``data`` path is already resolved)."""
+    cal = design.calibration
+    if cal is None:
+        raise LeaffabError(f"{design.source or '<design>'}: [calibration]: the design names no calibration data")
+    return calibrate_file(cal.data, width_mm=cal.width_mm, flap_length_mm=cal.flap_length_mm,
+                          initial_angle_deg=cal.initial_angle_deg,
+                          columns={r: getattr(cal, f"{r}_col") for r in COLUMN_ROLES})

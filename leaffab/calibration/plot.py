@@ -1,0 +1,70 @@
+"""The calibration figure: moment-angle loops of every cycle and the per-cycle fits.
+
+matplotlib is imported inside the function so that the CLI starts fast.
+"""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+
+from leaffab.calibration.calibrate import KAPPA_UNIT, CalibrationResult
+
+FORMATS = (".png", ".svg", ".pdf")
+# metadata that would make two renders of the same result differ
+_NO_DATES = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None},
+             "pdf": {"CreationDate": None, "Creator": None, "Producer": None}}
+_MAX_POINTS_PER_LOOP = 400  # thin long records: the loops read the same, the file stays small
+
+
+def calibration_figure(result: CalibrationResult, *, fmt: str = "png") -> bytes:
+    """Render the figure as PNG, SVG or PDF bytes (deterministic: no dates, fixed SVG ids).
+
+    Left: every cycle's moment-angle loop (older cycles fainter), the last loading branch's fitted
+    points and the fitted line ``M = k (rest - rho)``. Right: k and the rest angle per cycle.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+
+    curves = result.curves
+    deg = np.degrees(curves.angle_rad)
+    m = curves.moment_Nmm
+    with matplotlib.rc_context({"svg.hashsalt": "leaffab", "font.size": 9}):
+        fig = Figure(figsize=(10, 4.2), layout="constrained")
+        ax, ax_k = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.25, 1]})
+        bounds = [c.start for c in curves.cycles] + [m.size]
+        n = len(curves.cycles)
+        for i, c in enumerate(curves.cycles):
+            a, b = c.start, bounds[i + 1]
+            step = max(1, (b - a) // _MAX_POINTS_PER_LOOP)
+            shade = 0.15 + 0.55 * (i + 1) / max(n, 1)
+            ax.plot(deg[a:b:step], m[a:b:step], color="0.45", alpha=shade, lw=0.6)
+        rows = curves.fitted_rows
+        ax.plot(deg[rows], m[rows], ".", color="tab:blue", ms=3,
+                label=f"cycle {result.cycle_used}, loading branch (fitted)")
+        rest = result.rest_angle_deg
+        span = np.linspace(float(deg[rows].min()), rest, 50)
+        ax.plot(span, result.stiffness_Nmm_per_rad * np.radians(rest - span), color="tab:red", lw=1.4,
+                label=f"fit: kappa/w = {result.kappa_per_width:.4g} {KAPPA_UNIT}, rest = {rest:.2f} deg")
+        ax.set_xlabel("fold angle rho (deg)")
+        ax.set_ylabel("crease moment M (N mm)")
+        ax.set_title(f"{result.source_file}: {n} cycles")
+        ax.legend(loc="upper right", fontsize=8)
+        ax.grid(alpha=0.3)
+        fits = result.cycle_fits
+        num = [f.number for f in fits]
+        ax_k.plot(num, [f.stiffness_Nmm_per_rad / result.sample_width_mm for f in fits], ".-", color="tab:red",
+                  ms=3, lw=0.8)
+        ax_k.set_xlabel("cycle")
+        ax_k.set_ylabel(f"kappa per width ({KAPPA_UNIT})", color="tab:red")
+        ax_r = ax_k.twinx()
+        ax_r.plot(num, [f.rest_angle_deg for f in fits], ".-", color="tab:blue", ms=3, lw=0.8)
+        ax_r.set_ylabel("rest angle (deg)", color="tab:blue")
+        ax_k.set_title("per-cycle fit of the loading branch")
+        ax_k.grid(alpha=0.3)
+        buf = io.BytesIO()
+        fig.savefig(buf, format=fmt, dpi=150, metadata=_NO_DATES[fmt])
+    return buf.getvalue()
