@@ -41,8 +41,8 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
 def from_reversals(compression: np.ndarray) -> list[Cycle]:
     """Cycles between valleys of ``compression`` (larger = more loaded), numbered from 1.
 
-    The last cycle is incomplete when no valley follows its peak or when the record stops while
-    the compression is still rising.
+    The last cycle is incomplete when no valley follows its peak or when the record stops after
+    the compression has risen out of the low band again.
     """
     lo, hi = np.percentile(compression, [1, 99])
     amp = hi - lo
@@ -70,7 +70,8 @@ def from_reversals(compression: np.ndarray) -> list[Cycle]:
         cycles.append(Cycle(len(cycles) + 1, v, p, complete))
     if len(turns) % 2 == 1 and turns:
         v = turns[-1][1]
-        if compression[v:].max() - compression[v] > 0.1 * amp:
+        # a rise that leaves the low band after the last valley is a cycle cut short
+        if compression[v:].max() > lo + _LOW * amp:
             cycles.append(Cycle(len(cycles) + 1, v, v + int(np.argmax(compression[v:])), False))
     return cycles
 
