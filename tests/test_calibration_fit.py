@@ -275,3 +275,21 @@ def test_unit_factors_to_mm_newton_radian():
     assert factor("moment", "N m") == 1000 and factor("moment", "N*mm") == 1 and factor("moment", "N·mm") == 1
     assert factor("angle", "deg") == pytest.approx(math.pi / 180) and factor("angle", "rad") == 1
     assert factor("force", "mm") is None
+
+
+def test_reader_handles_bom_trailing_delimiters_and_metadata_with_numbers(tmp_path):
+    sim = gen.simulate(SMALL)
+    rows = [f"{d:.4f};{f:.5f};".replace(".", ",") for d, f in zip(sim["extension_mm"], sim["load_N"])]
+    text = "Machine;Z005;\nSpeed;0,5;mm/s\n\nPosition;Force;\nmm;N;\n" + "\n".join(rows) + "\n"
+    path = tmp_path / "bom.csv"
+    path.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    assert_recovers(calibrate_file(path, **fixture_kwargs(SMALL)), SMALL)
+
+
+def test_data_without_a_header_row_is_refused(tmp_path):
+    from leaffab.errors import LeaffabError
+
+    path = tmp_path / "bare.csv"
+    path.write_text("".join(f"{i * 0.1:.1f},{i % 5}\n" for i in range(30)))
+    with pytest.raises(LeaffabError, match="no header row"):
+        calibrate_file(path, **fixture_kwargs(SMALL))
