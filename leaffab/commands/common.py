@@ -57,3 +57,40 @@ def require_suffix(path: str, suffixes: tuple[str, ...], option: str) -> Path:
     if p.suffix.lower() not in suffixes:
         raise LeaffabError(f"{option} {path}: expected a file ending in {' or '.join(suffixes)}")
     return p
+
+
+def add_calibration_arguments(parser) -> None:
+    parser.add_argument(
+        "--calibration",
+        metavar="CAL.json|DATA.csv",
+        help="crease calibration for the PET creases: a 'leaffab calibrate' JSON, or a test CSV calibrated on "
+        "the fly with the design's [calibration] fixture values; default: the design's [calibration] section "
+        "if it has one, else the design's own crease values",
+    )
+    parser.add_argument(
+        "--no-calibration",
+        action="store_true",
+        help="ignore the design's [calibration] section and use its own crease values",
+    )
+
+
+def calibration(args, design):
+    """The calibration values this run uses (see :func:`add_calibration_arguments`), or None."""
+    from leaffab.prediction.calibrated import from_cal_json, load_calibration
+
+    if args.calibration and args.no_calibration:
+        raise LeaffabError("--calibration and --no-calibration exclude each other")
+    if args.calibration:
+        return load_calibration(args.calibration, design)
+    if args.no_calibration or design.calibration is None:
+        return None
+    from leaffab.prediction.calibrated import design_calibration
+
+    result = design_calibration(design)
+    return from_cal_json(result.to_json_dict(), where=str(design.calibration.data))
+
+
+def progress(message: str) -> None:
+    """A progress line on a terminal; silent when stderr is not one."""
+    if sys.stderr.isatty():
+        print(f"leaffab: {message}", file=sys.stderr, flush=True)
