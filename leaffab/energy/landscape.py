@@ -68,8 +68,11 @@ class RoleQuadratic:
         """Energy for the role angles ``angles`` (as returned by :func:`role_angles`)."""
         e = 0.0
         for role, K, S, T in zip(CREASE_ROLES, self.K, self.S, self.T):
-            rho = angles[role]
-            e = e + (0.5 * K * rho - S) * rho + T
+            if K == 0:
+                continue
+            # about the stiffness-weighted mean rest, so a minimum at E = 0 is not lost to cancellation
+            mean = S / K
+            e = e + 0.5 * K * (angles[role] - mean) ** 2 + max(T - 0.5 * S * mean, 0.0)
         return np.asarray(e) / 1000.0
 
 

@@ -1,0 +1,101 @@
+"""``leaffab landscape``: stable states, peak and energy gaps along the uniform path."""
+
+from __future__ import annotations
+
+import math
+
+from leaffab.commands import common
+
+HELP = "energy landscape along the uniform grasping path: stable states, peak, dE_g, dE_r, xi"
+
+
+def _angle(text: str) -> float:
+    import argparse
+
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an angle in deg, got {text!r}") from None
+    if not (math.isfinite(v) and -180.0 <= v <= 180.0):
+        raise argparse.ArgumentTypeError(f"must be a rest angle in [-180, 180] deg, got {text}")
+    return v
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "landscape",
+        help=HELP,
+        description=HELP + " (DESIGN-NOTES section 5). Prints a summary in mJ, or JSON with --json "
+        "(energies in J, angles in deg).",
+    )
+    common.add_design_argument(p)
+    p.add_argument("--rest-main", type=_angle, metavar="DEG",
+                   help="rest angle of the inner main crease, deg in [-180, 180] (default: the design's)")
+    p.add_argument("--rest-boundary", type=_angle, metavar="DEG",
+                   help="rest angle of the boundary crease, deg in [-180, 180] (default: the design's)")
+    p.add_argument("--points", type=int, default=None, metavar="N",
+                   help="samples of the path (count, >= 11; default 2001); extrema are then refined "
+                   "to better than 1e-5 deg")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object (energies in J, angles in deg) instead of the summary")
+    p.add_argument("--plot", metavar="FILE", help="write E(psi) with minima, peak and gaps (E in mJ, "
+                   "psi in deg) as .svg or .png")
+    p.add_argument("--plot-path", metavar="FILE", help="write the folding path in (rho_M, rho_B, psi) "
+                   "space (deg) as .svg or .png")
+    p.set_defaults(run=run)
+
+
+def _summary(design, ls) -> str:
+    def mJ(v: float) -> str:
+        return f"{v * 1000:.4f} mJ"
+
+    lines = [
+        f"{design.name}: n = {design.pattern.n_cell}, rest angles main {ls.rest_main_deg:g} deg, "
+        f"boundary {ls.rest_boundary_deg:g} deg",
+        ("bistable" if ls.bistable else "monostable") + f": {ls.stable_states} stable state"
+        + ("s" if ls.stable_states != 1 else ""),
+    ]
+    for name, m in (("open minimum", ls.open_min), ("flat minimum", ls.flat_min), ("closed minimum", ls.closed_min)):
+        if m is not None:
+            end = "  (branch end: panels meet)" if m.at_branch_end else ""
+            lines.append(f"  {name:<15} psi = {m.psi_deg:9.4f} deg   E = {mJ(m.energy_J)}{end}")
+    if ls.peak is not None:
+        lines.append(f"  {'peak':<15} psi = {ls.peak.psi_deg:9.4f} deg   E = {mJ(ls.peak.energy_J)}")
+        lines.append(f"  dE_g = {mJ(ls.delta_E_g_J)} (to trigger the grasp)")
+        lines.append(f"  dE_r = {mJ(ls.delta_E_r_J)} (to release it)")
+        lines.append(f"  xi   = {ls.xi:.4f}")
+    else:
+        lines.append("  no energy barrier: dE_g, dE_r and xi are undefined")
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    from leaffab.energy.landscape import DEFAULT_POINTS, landscape
+    from leaffab.errors import LeaffabError
+
+    plots = [(args.plot, "--plot"), (args.plot_path, "--plot-path")]
+    for path, option in plots:
+        if path:
+            from leaffab.plots.landscape import check_plot_path
+
+            check_plot_path(path, option)
+    points = DEFAULT_POINTS if args.points is None else args.points
+    if points < 11:
+        raise LeaffabError(f"--points: need at least 11 samples of the path, got {points}")
+    design = common.load(args)
+    ls = landscape(design, rest_main_deg=args.rest_main, rest_boundary_deg=args.rest_boundary, points=points)
+    if args.plot or args.plot_path:
+        from leaffab.plots import landscape as pl
+
+        title = f"{design.name}: rest ({ls.rest_main_deg:g}, {ls.rest_boundary_deg:g}) deg"
+        if args.plot:
+            pl.save(pl.landscape_figure(ls, title=title), args.plot, protect=common.inputs(args))
+        if args.plot_path:
+            pl.save(pl.path_figure(ls.path, title=f"{design.name}: uniform folding path (n = "
+                                   f"{design.pattern.n_cell})"), args.plot_path, protect=common.inputs(args),
+                    option="--plot-path")
+    if args.json:
+        common.print_json(ls.as_json())
+    else:
+        print(_summary(design, ls))
+    return 0
