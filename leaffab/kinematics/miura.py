@@ -19,7 +19,7 @@ def sub_angle(rho_main, alpha):
     --------
     >>> import math
     >>> round(float(sub_angle(math.pi / 2, math.pi / 5)), 6)
-    1.778428
+    1.781163
     """
     half = np.asarray(rho_main, dtype=float) / 2
     return 2 * np.arctan2(np.sin(half), np.cos(half) * np.cos(alpha))
