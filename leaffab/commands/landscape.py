@@ -35,7 +35,7 @@ def register(sub) -> None:
                    help="rest angle of the boundary crease, deg in [-180, 180] (default: the design's)")
     p.add_argument("--points", type=int, default=None, metavar="N",
                    help="samples of the path (count, >= 11; default 2001); extrema are then refined "
-                   "to better than 1e-5 deg")
+                   "to 1e-6 of the sample spacing")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object (energies in J, angles in deg) instead of the summary")
     p.add_argument("--plot", metavar="FILE", help="write E(psi) with minima, peak and gaps (E in mJ, "

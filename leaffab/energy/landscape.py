@@ -299,7 +299,7 @@ def landscape(
 
     ``rest_main_deg`` / ``rest_boundary_deg`` override the design's rest angles (the sub crease
     follows the main one unless the design fixes it). ``points`` samples seed the search; every
-    extremum is then located to better than 1e-5 deg.
+    extremum is then located to 1e-6 of the sample spacing (1e-7 deg with the default 2001).
 
     Examples
     --------
