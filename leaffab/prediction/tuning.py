@@ -48,15 +48,20 @@ class Tuning:
             "threshold_height_m": self.best.threshold_height_m,
             "target_height_m": self.target_height_m,
             "nearest": [{"gap_mm": o.gap_mm, "threshold_height_m": o.threshold_height_m} for o in self.nearest],
-            "gap_range_mm": list(self.best.gap_range_mm),
+            "gap_range_mm": _range_json(self.best.gap_range_mm),
             "cuts": list(self.best.cuts),
             "cut_length_mm": self.cut_length_mm,
             "reachable": [
-                {"gap_mm": o.gap_mm, "gap_range_mm": list(o.gap_range_mm), "cuts": list(o.cuts),
+                {"gap_mm": o.gap_mm, "gap_range_mm": _range_json(o.gap_range_mm), "cuts": list(o.cuts),
                  "threshold_height_m": o.threshold_height_m}
                 for o in self.options
             ],
         }
+
+
+def _range_json(r: tuple[float, float]) -> list:
+    """A gap range for JSON: an unbounded upper end (no cuts at all) is null."""
+    return [r[0], r[1] if math.isfinite(r[1]) else None]
 
 
 def _cuts(design: Design) -> tuple[int, ...]:

@@ -1,0 +1,199 @@
+"""Drop threshold, its interval, the E_Gap map and PET gap tuning (DESIGN-NOTES section 6),
+each checked by a second route: the closed form for boundary-only designs, a brute-force scan of
+the energy along the uniform path, and an exhaustive scan of gaps."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from leaffab.design import design_from_dict, load_design
+from leaffab.energy.springs import crease_angles, springs_for
+from leaffab.errors import LeaffabError
+from leaffab.kinematics.uniform import branch_limits, rho_boundary, rho_main
+from leaffab.prediction.calibrated import CalibrationValues, apply_calibration
+from leaffab.prediction.drops import agreement, read_drops
+from leaffab.prediction.egap import egap_map
+from leaffab.prediction.threshold import G_M_PER_S2, predict
+from leaffab.prediction.tuning import gap_options, tune
+from leaffab.resources import template_path
+
+
+def boundary_only(n, L1, L2, kpw, rest, gap, cut=1.0, clearance=0.5, mass=22.3):
+    return design_from_dict({
+        "pattern": {"n_cell": n, "L1_mm": L1, "L2_mm": L2},
+        "creases": {"main": {"kappa": 0.0, "rest_angle_deg": 0.0}, "sub": {"kappa": 0.0},
+                    "boundary": {"kappa_per_width": kpw, "rest_angle_deg": -rest}},
+        "pet": {"creases": ["boundary"], "cut_length_mm": cut, "gap_mm": gap, "clearance_mm": clearance},
+        "ball": {"mass_g": mass},
+    })
+
+
+def hand_w_eff(L2, n, cut, gap, clearance):
+    covered = L2 - clearance / math.sin(math.pi / n)
+    m = math.floor(covered / (cut + gap))
+    return covered - m * cut
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(3, 12), L2=st.floats(15, 80), kpw=st.floats(0.05, 5), rest=st.floats(10, 150),
+       gap=st.floats(1, 20), mass=st.floats(1, 200))
+def test_boundary_only_threshold_is_the_closed_form(n, L2, kpw, rest, gap, mass):
+    d = boundary_only(n, 60.0, L2, kpw, rest, gap, mass=mass)
+    k_B = kpw * hand_w_eff(L2, n, 1.0, gap, 0.5)
+    expected = n / 2 * k_B * math.radians(rest) ** 2 / 1000 / (mass / 1000 * G_M_PER_S2)
+    assert predict(d).threshold_height_m == pytest.approx(expected, rel=1e-6)
+
+
+def brute_force_delta_E_g(design, samples=400_001):
+    """dE_g by dense sampling of E along the uniform path, independent of the landscape module."""
+    s = springs_for(design)
+    n, alpha = design.pattern.n_cell, design.pattern.alpha_rad
+    lo, hi = branch_limits(alpha)
+    psi = np.linspace(lo, hi, samples)
+    rm = np.repeat(rho_main(psi, alpha)[:, None], n, axis=1)
+    rb = np.repeat(rho_boundary(psi)[:, None], n, axis=1)
+    E = s.energy_J(crease_angles(s, rm, rb, alpha))
+    open_part, closed_part = psi < 0, psi > 0
+    i_open = np.argmin(np.where(open_part, E, np.inf))
+    i_closed = np.argmin(np.where(closed_part, E, np.inf))
+    return E[i_open:i_closed + 1].max() - E[i_open]
+
+
+@pytest.mark.parametrize("rest", [(120.0, -30.0), (60.0, -120.0), (90.0, -60.0)])
+def test_threshold_with_stiff_main_and_sub_creases_is_the_barrier_over_mg(rest):
+    d = design_from_dict({
+        "pattern": {"n_cell": 5, "L1_mm": 70.0, "L2_mm": 30.0},
+        "creases": {"main": {"kappa": 3.0, "rest_angle_deg": rest[0]}, "sub": {"kappa": 2.0},
+                    "boundary": {"kappa_per_width": 0.76, "rest_angle_deg": rest[1]}},
+    })
+    expected = brute_force_delta_E_g(d) / (0.0223 * G_M_PER_S2)
+    assert predict(d).threshold_height_m == pytest.approx(expected, rel=1e-6)
+
+
+def test_paper_prototype_gives_the_design_notes_sanity_figure():
+    pred = predict(load_design(template_path("paper-prototype")))
+    assert pred.threshold_height_m == pytest.approx(0.370, abs=0.0015)
+    assert pred.pet_w_eff_mm == pytest.approx([30 - 0.5 / math.sin(math.pi / 5) - 2.0] * 5)
+    assert pred.xi == pytest.approx(0.0, abs=1e-12)  # boundary-only: both minima at E = 0
+    assert pred.open_psi_deg == pytest.approx(-35.9) and pred.closed_psi_deg == pytest.approx(35.9)
+
+
+def test_calibration_sets_pet_creases_with_their_mountain_valley_sign():
+    d = load_design(template_path("paper-prototype"))
+    cal = CalibrationValues(0.5, 0.01, 60.0, 0.2, "test")
+    used = apply_calibration(d, cal)
+    assert used.boundary.kappa_per_width == 0.5 and used.boundary.rest_angle_deg == -60.0
+    assert used.main == d.main  # non-PET creases untouched
+    sub_pet = design_from_dict({"pattern": {"n_cell": 5, "L1_mm": 70.0, "L2_mm": 30.0},
+                                "pet": {"creases": ["sub", "main_outer"]}})
+    used = apply_calibration(sub_pet, cal)
+    assert used.sub.rest_angle_deg == 60.0 and used.main.rest_angle_deg == 60.0  # outer main rests at -60
+
+
+def test_interval_propagates_the_standard_errors_like_the_closed_form():
+    d = load_design(template_path("paper-prototype"))
+    kpw, s_k, rest, s_r = 0.76, 0.02, 71.8, 0.5
+    pred = predict(d, CalibrationValues(kpw, s_k, rest, s_r, "test"))
+    h = pred.threshold_height_m
+    # h is proportional to kappa * rest^2, so its relative error adds in quadrature.
+    rel = math.hypot(s_k / kpw, 2 * s_r / rest)
+    lo, hi = pred.threshold_height_interval_m
+    assert (hi - h) == pytest.approx(1.959964 * rel * h, rel=1e-4)
+    assert (h - lo) == pytest.approx(hi - h, rel=1e-9)
+
+
+def test_monostable_design_has_no_threshold():
+    d = design_from_dict({"pattern": {"n_cell": 5, "L1_mm": 70.0, "L2_mm": 30.0},
+                          "creases": {"main": {"kappa": 1.0, "rest_angle_deg": 0.0}, "sub": {"kappa": 1.0},
+                                      "boundary": {"kappa": 1.0, "rest_angle_deg": 0.0}}})
+    with pytest.raises(LeaffabError, match="not bistable"):
+        predict(d)
+
+
+def test_egap_is_zero_on_the_threshold_line_and_at_the_designs_own_point():
+    d = load_design(template_path("paper-prototype"))
+    pred = predict(d)
+    m = egap_map(d, height_m=np.array([0.1, pred.threshold_height_m, 0.6]), rest_angle_deg=np.array([50.0, 71.8, 90.0]))
+    assert m.egap[1, 1] == pytest.approx(0.0, abs=1e-9)
+    assert m.egap[1, 0] < 0 < m.egap[1, 2]
+    assert m.threshold_height_m[1] == pytest.approx(pred.threshold_height_m, rel=1e-9)
+    # A stiffer rest angle needs a higher drop: the trigger line rises with the rest angle.
+    assert np.all(np.diff(m.threshold_height_m) > 0)
+
+
+def test_tune_returns_the_reachable_gap_nearest_the_target_by_exhaustive_scan():
+    d = load_design(template_path("paper-prototype"))
+    target = 0.33
+    result = tune(d, target)
+    from leaffab.design.loader import with_pet_gap
+
+    scan = [(abs(predict(with_pet_gap(d, g)).threshold_height_m - target), g) for g in np.arange(1.0, 35.0, 0.05)]
+    best_err = min(scan)[0]
+    assert abs(result.best.threshold_height_m - target) == pytest.approx(best_err, abs=1e-12)
+    assert predict(with_pet_gap(d, result.best.gap_mm)).threshold_height_m == pytest.approx(
+        result.best.threshold_height_m, rel=1e-12)
+    heights = [o.threshold_height_m for o in gap_options(d)]
+    assert heights == sorted(heights)  # longer bridges: fewer cuts, stiffer crease
+    assert len(set(o.cuts for o in gap_options(d))) == len(gap_options(d))
+
+
+def test_tune_cli_writes_a_design_whose_prediction_is_the_tuned_threshold(tmp_path, run_cli):
+    out = tmp_path / "tuned.toml"
+    code, stdout, err = run_cli("tune", template_path("paper-prototype"), "--target-height", "0.45", "-o", out, "--json")
+    assert code == 0, err
+    tuned = json.loads(stdout)
+    assert set(tuned) >= {"gap_mm", "threshold_height_m", "target_height_m", "nearest"}
+    assert all(set(o) == {"gap_mm", "threshold_height_m"} for o in tuned["nearest"])
+    code, stdout, err = run_cli("predict", out, "--json")
+    assert code == 0, err
+    assert json.loads(stdout)["threshold_height_m"] == pytest.approx(tuned["threshold_height_m"], rel=1e-12)
+    assert load_design(out).pet.gap_mm == tuned["gap_mm"]
+
+
+def test_predict_json_has_the_contract_keys(run_cli):
+    code, stdout, err = run_cli("predict", template_path("paper-prototype"), "--json", "--ball-mass", "30")
+    assert code == 0, err
+    obj = json.loads(stdout)
+    for key in ("threshold_height_m", "threshold_height_interval_m", "delta_E_g_J", "delta_E_r_J", "xi",
+                "open_psi_deg", "closed_psi_deg", "pet_w_eff_mm", "ball_mass_g", "calibration"):
+        assert key in obj
+    assert obj["ball_mass_g"] == 30.0
+    lo, hi = obj["threshold_height_interval_m"]
+    assert lo < obj["threshold_height_m"] < hi
+    assert obj["calibration"]["rest_angle"]["unit"] == "deg"
+
+
+def test_predict_takes_a_cal_json(tmp_path, run_cli):
+    cal = tmp_path / "CAL.json"
+    cal.write_text(json.dumps({"kappa_per_width": {"value": 0.76, "stderr": 0.0, "unit": "N*mm/rad/mm"},
+                               "rest_angle": {"value": 71.8, "stderr": 0.0, "unit": "deg"}}))
+    code, stdout, err = run_cli("predict", template_path("paper-prototype"), "--calibration", cal, "--json")
+    assert code == 0, err
+    no_cal = run_cli("predict", template_path("paper-prototype"), "--no-calibration", "--json")[1]
+    assert json.loads(stdout)["threshold_height_m"] == pytest.approx(json.loads(no_cal)["threshold_height_m"], rel=1e-12)
+
+
+@pytest.mark.parametrize("content, needle", [
+    ("{not json", "not a JSON calibration file"),
+    ('{"kappa_per_width": 1}', "not a leaffab calibration"),
+])
+def test_bad_calibration_file_is_a_one_line_error(tmp_path, run_cli, content, needle):
+    cal = tmp_path / "CAL.json"
+    cal.write_text(content)
+    code, _, err = run_cli("predict", template_path("paper-prototype"), "--calibration", cal)
+    assert code == 2 and needle in err and err.count("\n") == 1
+
+
+def test_drops_are_read_and_counted_against_the_prediction(tmp_path):
+    p = tmp_path / "drops.csv"
+    p.write_text("height_mm,outcome\n200,no_trigger\n360,grasp\n500,trigger_no_hold\n380,no_trigger\n")
+    drops = read_drops(p)
+    assert [d.triggered for d in drops] == [False, True, True, False]
+    assert agreement(drops, 0.37) == (2, 4)  # 360 mm triggered below h*, 380 mm did not above it
+    p.write_text("height_mm,outcome\n200,bounced\n")
+    with pytest.raises(LeaffabError, match="line 2: outcome 'bounced'"):
+        read_drops(p)
