@@ -150,9 +150,12 @@ def start_state(n_cell: int, *, psi_rad: float | None = None) -> np.ndarray:
     """rho_O on the uniform path: at ``psi_rad``, or on the closed branch at rho_M = 7.1 deg."""
     alpha = math.pi / n_cell
     if psi_rad is None:
-        psi_rad = float(uniform.psi_from_rho_main(START_RHO_MAIN_RAD, alpha, branch="closed"))
-    rm = float(uniform.rho_main(psi_rad, alpha))
-    rb = float(uniform.rho_boundary(psi_rad))
+        # rho_M exactly 7.1 deg (not via psi and back, which costs a few ulps).
+        rm = START_RHO_MAIN_RAD
+        rb = float(uniform.rho_boundary(uniform.psi_from_rho_main(rm, alpha, branch="closed")))
+    else:
+        rm = float(uniform.rho_main(psi_rad, alpha))
+        rb = float(uniform.rho_boundary(psi_rad))
     out = np.empty(2 * n_cell)
     out[0::2] = rm
     out[1::2] = rb
