@@ -14,8 +14,8 @@ where C = dr/drho is the 3 x 2n closure Jacobian and the selector rows S embed t
 ``Delta rho_k = Delta rho_C`` for the controlled main creases and ``Delta rho_l = 0`` for creases held
 at a bound. With the controlled increments on the right-hand side this is the minimum-norm increment
 of the free angles, ``Delta rho_U = -C_U+ (C_fixed Delta rho_fixed + r)``, and the controlled creases
-move by exactly the step. Newton corrections ``Delta rho_U = -C_U+ r`` then bring the closure residual
-under the tolerance. A free crease that would leave its mountain/valley range (0 <= rho_M <= pi,
+move by exactly the step. Newton corrections then bring the closure residual under the tolerance,
+projecting the predicted state onto the nearest closed one (see :func:`_solve_step`). A free crease that would leave its mountain/valley range (0 <= rho_M <= pi,
 -pi <= rho_B <= 0) is held at the bound and the step is solved again without it; it is released
 again whenever the step would move it back inside. Angles in radians.
 """
@@ -192,14 +192,27 @@ def _solve_step(x: np.ndarray, fixed: dict[int, float], alpha: float, lo, hi, to
         y[idx_fixed] = x[idx_fixed] + d_fixed
         # Euler predictor, drift term xi = r(x): the minimum-norm free increment (module docstring).
         y[free] = x[free] - _pinv_rows(C[:, free]) @ (C[:, idx_fixed] @ d_fixed + r)
+        # Newton correction as a projection of the predicted point p onto the closed states: each
+        # iterate solves the linearised closure at y for the increment from p of least norm, so the
+        # limit is the nearest closed state to p. That point does not depend on where the residual
+        # of the closure product is read (the panel it starts from), so a mirror-symmetric path
+        # stays symmetric; a plain -C+ r(y) correction would break the symmetry at O(step^4).
+        p = y.copy()
         for _ in range(_MAX_NEWTON):
             F, r, C = closure_and_jacobian(y, alpha)
             res = _residual(F)
             if res < tol:
                 break
-            y[free] -= _pinv_rows(C[:, free]) @ r
+            y[free] = p[free] - _pinv_rows(C[:, free]) @ (r + C[:, free] @ (p[free] - y[free]))
         else:
             raise _NoStep(f"the Newton correction did not close the loop (residual {res:.1e})")
+        # One more correction costs little and takes the residual and the distance from the
+        # nearest closed state to rounding level instead of leaving them at the tolerance.
+        polished = y.copy()
+        polished[free] = p[free] - _pinv_rows(C[:, free]) @ (r + C[:, free] @ (p[free] - y[free]))
+        F, _, _ = closure_and_jacobian(polished, alpha)
+        if _residual(F) <= res:
+            y, res = polished, _residual(F)
         bad = [int(j) for j in free if y[j] < lo[j] or y[j] > hi[j]]
         if not bad:
             return y, res, sorted(held)
