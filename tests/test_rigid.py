@@ -10,7 +10,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from leaffab.design import design_from_dict
 from leaffab.design.loader import load_design
 from leaffab.energy.springs import springs_for
 from leaffab.kinematics import closure, rigid, uniform
@@ -71,11 +70,6 @@ def test_every_proper_subset_of_five_cells_closes_holds_bounds_and_follows_the_c
     # It runs until the controlled creases are at 180 deg unless no valid step remained.
     if path.stop_reason.startswith("the controlled"):
         assert path.rho_main_rad[-1, cells[0] - 1] > math.pi - STEP
-
-
-def test_there_are_thirty_proper_subsets_of_five_cells():
-    subsets = [c for k in range(1, 5) for c in itertools.combinations(range(1, 6), k)]
-    assert len(subsets) == 30
 
 
 @settings(max_examples=25, deadline=None)

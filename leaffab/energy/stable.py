@@ -28,9 +28,10 @@ def uniform_minimum_psi(springs, alpha: float, branch: str) -> float:
     from scipy.optimize import minimize_scalar
 
     lo, hi = uniform.branch_limits(alpha)
-    a, b = (lo, 0.0) if branch == "open" else (0.0, hi) if branch == "closed" else (None, None)
-    if a is None:
+    ends = {"open": (lo, 0.0), "closed": (0.0, hi)}
+    if branch not in ends:
         raise ValueError(f"branch must be 'open' or 'closed', not {branch!r}")
+    a, b = ends[branch]
     grid = np.linspace(a, b, _GRID)
     e = uniform_energy_J(springs, grid, alpha)
     i = int(np.argmin(e))
