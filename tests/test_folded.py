@@ -53,8 +53,9 @@ def test_rigid_panels_keep_edge_lengths_and_fold_angles_along_any_path(n, L1, L2
         assert rel.max() <= 1e-9
         assert _panel_flatness(pattern, coords) <= 1e-9 * (L1 + Lo)
         # Fold angles measured on the panels: an independent check of the Miura vertex relations.
-        measured = fold_angles_from_geometry(pattern, coords)
-        assert np.abs(measured - edge_fold_angles(pattern, rm, rb)).max() <= 1e-8
+        # (A crease folded by exactly -180 deg measures as +180 deg: compare modulo a full turn.)
+        diff = fold_angles_from_geometry(pattern, coords) - edge_fold_angles(pattern, rm, rb)
+        assert np.abs((diff + math.pi) % (2 * math.pi) - math.pi).max() <= 1e-8
 
 
 def test_flat_state_is_the_crease_pattern():
