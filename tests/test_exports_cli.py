@@ -14,12 +14,23 @@ import pytest
 from leaffab.cli import main
 from leaffab.design.loader import load_design
 from leaffab.energy.springs import springs_for
-from leaffab.energy.stable import uniform_energy_J
 from leaffab.pattern import pattern_for
 from leaffab.resources import template_path
 
 trimesh = pytest.importorskip("trimesh", reason="trimesh reads the OBJ and FOLD meshes back")
 THEORY = str(template_path("theory-identical-kappa"))
+
+
+def uniform_energy_J(springs, psi_rad, alpha):
+    """Energy on the uniform path, summed crease by crease (a route independent of the landscape)."""
+    from leaffab.energy.springs import crease_angles
+    from leaffab.kinematics import uniform
+
+    psi = np.atleast_1d(np.asarray(psi_rad, dtype=float))
+    n = len(set(springs.cells))
+    rm = np.repeat(uniform.rho_main(psi, alpha)[:, None], n, axis=1)
+    rb = np.repeat(uniform.rho_boundary(psi)[:, None], n, axis=1)
+    return springs.energy_J(crease_angles(springs, rm, rb, alpha))
 
 
 def _flatness(quads: np.ndarray, coords: np.ndarray) -> float:

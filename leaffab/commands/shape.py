@@ -29,8 +29,7 @@ def run(args) -> int:
     import numpy as np
 
     from leaffab import atomic
-    from leaffab.energy.springs import springs_for
-    from leaffab.energy.stable import uniform_minimum_psi
+    from leaffab.energy.landscape import landscape
     from leaffab.kinematics import uniform
     from leaffab.kinematics.folded import display_frame, edge_fold_angles, folded_vertices
     from leaffab.pattern import pattern_for
@@ -48,7 +47,12 @@ def run(args) -> int:
     elif args.state == "flat":
         psi, label = 0.0, "flat"
     else:
-        psi = uniform_minimum_psi(springs_for(design, pattern), alpha, args.state)
+        ls = landscape(design, pattern=pattern)
+        state = ls.open_min if args.state == "open" else ls.closed_min
+        if state is None:
+            raise LeaffabError(f"{common.design_path(args)}: the design has no {args.state} stable state "
+                               f"(its stable states: {', '.join(m.phase for m in ls.minima) or 'none'})")
+        psi = state.psi_rad
         label = f"{args.state} state"
     rm = np.full(n, float(uniform.rho_main(psi, alpha)))
     rb = np.full(n, float(uniform.rho_boundary(psi)))
