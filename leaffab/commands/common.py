@@ -74,20 +74,34 @@ def add_calibration_arguments(parser) -> None:
     )
 
 
-def calibration(args, design):
-    """The calibration values this run uses (see :func:`add_calibration_arguments`), or None."""
-    from leaffab.prediction.calibrated import from_cal_json, load_calibration
+def calibration_inputs(args, design):
+    """(calibration values, full calibration result or None) this run uses; see
+    :func:`add_calibration_arguments`. Values are None when the design's own creases are used."""
+    from leaffab.prediction.calibrated import (
+        calibrate_with_fixture,
+        design_calibration,
+        from_cal_json,
+        load_calibration,
+    )
 
     if args.calibration and args.no_calibration:
         raise LeaffabError("--calibration and --no-calibration exclude each other")
     if args.calibration:
-        return load_calibration(args.calibration, design)
-    if args.no_calibration or design.calibration is None:
-        return None
-    from leaffab.prediction.calibrated import design_calibration
+        path = Path(args.calibration)
+        if path.suffix.lower() == ".json" or design.calibration is None:
+            return load_calibration(path, design), None
+        result = calibrate_with_fixture(path, design.calibration)
+    elif args.no_calibration or design.calibration is None:
+        return None, None
+    else:
+        result = design_calibration(design)
+        path = design.calibration.data
+    return from_cal_json(result.to_json_dict(), where=str(path)), result
 
-    result = design_calibration(design)
-    return from_cal_json(result.to_json_dict(), where=str(design.calibration.data))
+
+def calibration(args, design):
+    """The calibration values this run uses, or None (see :func:`calibration_inputs`)."""
+    return calibration_inputs(args, design)[0]
 
 
 def progress(message: str) -> None:

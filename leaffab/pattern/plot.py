@@ -4,20 +4,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from leaffab import atomic
 from leaffab.pattern.geometry import CreasePattern
+from leaffab.plots.output import figure_bytes, new_figure
 
 _STYLE = {"M": ("#d62728", "-", "mountain"), "V": ("#1f77b4", "-", "valley"), "B": ("black", "-", "border")}
 
 
-def plot_crease_pattern(pattern: CreasePattern, path: str | Path, *, title: str | None = None, dpi: int = 110) -> None:
-    """Save the crease pattern (mountain red, valley blue, boundary creases dashed, cells numbered)
-    as PNG or SVG, by the file's extension. Axes in mm."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+def crease_pattern_figure(pattern: CreasePattern, *, title: str | None = None):
+    """The crease pattern as a matplotlib figure: mountain red, valley blue, boundary creases
+    dashed, cells numbered; axes in mm."""
+    fig = new_figure((5.5, 5.5))
+    ax = fig.subplots()
     v = pattern.vertices_mm
     seen = set()
     for (a, b), asg, role in zip(pattern.edges, pattern.edges_assignment, pattern.edges_role):
@@ -35,6 +33,10 @@ def plot_crease_pattern(pattern: CreasePattern, path: str | Path, *, title: str 
     ax.set_ylabel("y (mm)")
     ax.set_title(title or f"leaf-out crease pattern, n = {pattern.n_cell}")
     ax.legend(loc="upper left", fontsize=8, frameon=False, bbox_to_anchor=(0.0, 1.0))
-    fig.tight_layout()
-    fig.savefig(path, dpi=dpi, metadata={"Software": None} if str(path).endswith(".png") else None)
-    plt.close(fig)
+    return fig
+
+
+def plot_crease_pattern(pattern: CreasePattern, path: str | Path, *, title: str | None = None, dpi: int = 110) -> None:
+    """Save :func:`crease_pattern_figure` as PNG or SVG, by the file's extension."""
+    fmt = Path(path).suffix.lower().lstrip(".")
+    atomic.write_bytes(path, figure_bytes(crease_pattern_figure(pattern, title=title), fmt, dpi=dpi))

@@ -67,16 +67,20 @@ def load_calibration(path: str | Path, design: Design | None = None) -> Calibrat
         if not isinstance(obj, dict):
             raise LeaffabError(f"{p}: not a leaffab calibration (expected a JSON object)")
         return from_cal_json(obj, where=str(p))
-    from leaffab.calibration import calibrate_file
-
     cal = design.calibration if design is not None else None
     if cal is None:
         raise LeaffabError(
             f"{p}: calibrating a CSV needs the fixture values; give them in the design's [calibration] "
             "section (width_mm, ...) or run 'leaffab calibrate' first and pass its CAL.json"
         )
-    result = calibrate_file(p, **_fixture_kwargs(cal))
-    return from_cal_json(result.to_json_dict(), where=str(p))
+    return from_cal_json(calibrate_with_fixture(p, cal).to_json_dict(), where=str(p))
+
+
+def calibrate_with_fixture(path: str | Path, cal):
+    """Calibrate test file ``path`` with the fixture values of a ``[calibration]`` section."""
+    from leaffab.calibration import calibrate_file
+
+    return calibrate_file(path, **_fixture_kwargs(cal))
 
 
 def _fixture_kwargs(cal) -> dict:
@@ -90,9 +94,7 @@ def design_calibration(design: Design):
     """The full calibration result for the design's own ``[calibration]`` section, or None."""
     if design.calibration is None:
         return None
-    from leaffab.calibration import calibrate_file
-
-    return calibrate_file(design.calibration.data, **_fixture_kwargs(design.calibration))
+    return calibrate_with_fixture(design.calibration.data, design.calibration)
 
 
 def apply_calibration(design: Design, cal: CalibrationValues, *, kappa_per_width: float | None = None,

@@ -1,0 +1,37 @@
+"""``leaffab report``: one self-contained HTML report and its JSON sidecar."""
+
+from __future__ import annotations
+
+from leaffab.commands import common
+
+HELP = "write the HTML report (figures inline, no network) and a JSON sidecar with the same numbers"
+
+
+def register(sub) -> None:
+    p = sub.add_parser("report", help=HELP, description=HELP + ". The sidecar is REPORT.json beside REPORT.html.")
+    common.add_design_argument(p)
+    common.add_calibration_arguments(p)
+    p.add_argument("--drops", metavar="FILE.csv", help="drop-test results, columns height_mm (mm), outcome "
+                   "(no_trigger, grasp or trigger_no_hold)")
+    p.add_argument("-o", "--output", required=True, metavar="REPORT.html", help="report file to write")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    import json
+
+    from leaffab import atomic
+    from leaffab.prediction.drops import read_drops
+    from leaffab.report.document import make_report
+
+    out = common.require_suffix(args.output, (".html", ".htm"), "-o")
+    design = common.load(args)
+    drops = read_drops(args.drops) if args.drops else ()
+    values, result = common.calibration_inputs(args, design)
+    rep = make_report(design, calibration=values, calibration_result=result, drops=drops, drops_path=args.drops,
+                      progress=common.progress)
+    sidecar = out.with_suffix(".json")
+    atomic.write_text(sidecar, json.dumps(rep.data, indent=1, allow_nan=False) + "\n", protect=common.inputs(args))
+    atomic.write_text(out, rep.html, protect=common.inputs(args))
+    print(out)
+    return 0
