@@ -5,16 +5,12 @@ matplotlib is imported inside the function so that the CLI starts fast.
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
 
 from leaffab.calibration.calibrate import KAPPA_UNIT, CalibrationResult
+from leaffab.plots.output import figure_bytes
 
 FORMATS = (".png", ".svg", ".pdf")
-# metadata that would make two renders of the same result differ
-_NO_DATES = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None},
-             "pdf": {"CreationDate": None, "Creator": None, "Producer": None}}
 _MAX_POINTS_PER_LOOP = 400  # thin long records: the loops read the same, the file stays small
 
 
@@ -32,7 +28,7 @@ def calibration_figure(result: CalibrationResult, *, fmt: str = "png") -> bytes:
     curves = result.curves
     deg = np.degrees(curves.angle_rad)
     m = curves.moment_Nmm
-    with matplotlib.rc_context({"svg.hashsalt": "leaffab", "font.size": 9}):
+    with matplotlib.rc_context({"font.size": 9}):
         fig = Figure(figsize=(10, 4.2), layout="constrained")
         ax, ax_k = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.25, 1]})
         bounds = [c.start for c in curves.cycles] + [m.size]
@@ -65,6 +61,4 @@ def calibration_figure(result: CalibrationResult, *, fmt: str = "png") -> bytes:
         ax_r.set_ylabel("rest angle (deg)", color="tab:blue")
         ax_k.set_title("per-cycle fit of the loading branch")
         ax_k.grid(alpha=0.3)
-        buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, dpi=150, metadata=_NO_DATES[fmt])
-    return buf.getvalue()
+        return figure_bytes(fig, fmt, dpi=150)

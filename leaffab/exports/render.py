@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 
+from leaffab.plots.output import figure_bytes
+
 _LEAF_RGB = np.array([0.33, 0.62, 0.28])
 _LIGHT = np.array([-0.4, -0.5, 0.77])
 
@@ -67,9 +69,7 @@ def state_png(pattern, coords, *, title: str) -> bytes:
     ax = fig.add_subplot(projection="3d")
     centre, half = _limits([coords])
     _draw(ax, pattern, coords, centre, half, title)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    return buf.getvalue()
+    return figure_bytes(fig, "png", dpi=100)
 
 
 def path_gif(pattern, coord_frames, titles, *, frame_ms: int = 60) -> bytes:
@@ -104,8 +104,6 @@ def paths_figure(paths, *, plane: tuple[tuple[int, int], tuple[int, int]], fmt: 
     fmt
         matplotlib output format: "png", "svg" or "pdf".
     """
-    import matplotlib
-
     fig = _figure(11, 4.6)
     ax_e = fig.add_subplot(1, 2, 1)
     ax_c = fig.add_subplot(1, 2, 2, projection="3d")
@@ -139,9 +137,4 @@ def paths_figure(paths, *, plane: tuple[tuple[int, int], tuple[int, int]], fmt: 
     ax_c.view_init(elev=22, azim=-55)
     ax_c.set_title("Configuration space")
     fig.tight_layout()
-    buf = io.BytesIO()
-    # No dates and fixed SVG ids: the same paths give the same bytes.
-    metadata = {"svg": {"Date": None}, "pdf": {"CreationDate": None}}.get(fmt, {})
-    with matplotlib.rc_context({"svg.hashsalt": "leaffab"}):
-        fig.savefig(buf, format=fmt, dpi=110, metadata=metadata)
-    return buf.getvalue()
+    return figure_bytes(fig, fmt, dpi=110)

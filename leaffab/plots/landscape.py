@@ -32,19 +32,11 @@ def _figure(**kw):
 
 def save(fig, path, *, protect=(), option: str = "--plot") -> Path:
     """Write ``fig`` to ``path`` (SVG or PNG by suffix) atomically."""
-    import io
-
-    import matplotlib
-
     from leaffab import atomic
+    from leaffab.plots.output import figure_bytes
 
     p = check_plot_path(path, option)
-    fmt = p.suffix.lower()[1:]
-    buf = io.BytesIO()
-    meta = {"Date": None} if fmt == "svg" else {"Software": None}
-    with matplotlib.rc_context({"svg.hashsalt": "leaffab", "svg.fonttype": "path"}):
-        fig.savefig(buf, format=fmt, metadata=meta, dpi=150)
-    return atomic.write_bytes(p, buf.getvalue(), protect=protect)
+    return atomic.write_bytes(p, figure_bytes(fig, p.suffix.lower()[1:]), protect=protect)
 
 
 def path_figure(path, *, title: str = "Uniform folding path"):
