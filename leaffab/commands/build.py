@@ -21,8 +21,12 @@ def register(sub) -> None:
 def run(args) -> int:
     from leaffab.build import build
 
+    import sys
+
     design = common.load(args)
-    written = build(design, Path(args.output), protect=common.inputs(args))
+    written, notes = build(design, Path(args.output), protect=common.inputs(args), progress=common.progress)
     for path in written:
         print(path)
+    for note in notes:
+        print(f"leaffab: note: {note}", file=sys.stderr)
     return 0

@@ -169,15 +169,17 @@ def fabricate(design, *, kerf_mm: float | None = None) -> Fabrication:
                        tuple(nominal), tuple(compensated))
 
 
-def cut_outputs(design, *, formats=("dxf", "svg"), kerf_mm: float | None = None) -> dict[str, bytes]:
+def cut_outputs(design, *, formats=("dxf", "svg"), kerf_mm: float | None = None, fab: Fabrication | None = None
+                ) -> dict[str, bytes]:
     """File name -> contents: ``<layer>.<fmt>`` for every layer and format, ``manifest.json`` and
-    ``assembly.md``."""
+    ``assembly.md``. ``fab`` reuses an already computed :func:`fabricate` result."""
     from leaffab.fabrication.assembly import assembly_markdown
     from leaffab.fabrication.layout import layer_drawing
     from leaffab.fabrication.manifest import manifest_json
     from leaffab.writers import get_writer
 
-    fab = fabricate(design, kerf_mm=kerf_mm)
+    if fab is None:
+        fab = fabricate(design, kerf_mm=kerf_mm)
     out: dict[str, bytes] = {}
     for lc in fab.compensated:
         drawing = layer_drawing(fab, lc, label=_label(design, lc.layer, fab.kerf_mm))

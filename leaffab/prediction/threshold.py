@@ -52,6 +52,10 @@ class Prediction:
         }
 
 
+class NotBistableError(LeaffabError):
+    """The design has no open stable state to trigger from, so it has no threshold."""
+
+
 def _where(design: Design) -> str:
     return str(design.source) if design.source is not None else design.name
 
@@ -62,7 +66,7 @@ def bistable_landscape(design: Design, *, points: int | None = None):
 
     ls = landscape(design) if points is None else landscape(design, points=points)
     if not ls.bistable:
-        raise LeaffabError(
+        raise NotBistableError(
             f"{_where(design)}: the design is not bistable (stable states: {ls.stable_states}), so no drop "
             "height triggers a snap from an open to a closed state; check the rest angles and stiffnesses"
         )

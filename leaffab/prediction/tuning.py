@@ -103,9 +103,10 @@ def gap_options(design: Design, calibration: CalibrationValues | None = None, *,
     options = []
     seen = set()
     for lo, hi in zip(edges[:-1], edges[1:]):
-        gap = _nice_gap(lo, hi) if hi - lo > 1e-9 else hi
-        if lo == min_gap_mm and gap < min_gap_mm:
-            gap = min_gap_mm
+        if lo < design.pet.gap_mm <= hi:
+            gap = design.pet.gap_mm  # the design's own gap stands for its cut count
+        else:
+            gap = _nice_gap(lo, hi) if hi - lo > 1e-9 else hi
         tuned = with_pet_gap(design, gap)
         cuts = _cuts(tuned)
         if cuts in seen:

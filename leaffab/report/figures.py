@@ -28,6 +28,7 @@ def egap_figure(m, *, design_rest_deg: float | None, design_threshold_m: float |
         if hs and design_rest_deg is not None:
             style = {"c": "k"} if marker == "x" else {"facecolors": "none", "edgecolors": "k"}
             ax.scatter(hs, [design_rest_deg] * len(hs), marker=marker, s=60, label=f"drop: {label}", zorder=3, **style)
+    ax.set_xlim(float(m.height_m.min()) * 1000.0, float(m.height_m.max()) * 1000.0)
     ax.set_xlabel("drop height h (mm)")
     ax.set_ylabel("PET rest angle (deg)")
     ax.set_title("E_Gap = (E_ball - dE_g) / kappa_PET")

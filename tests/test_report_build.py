@@ -1,0 +1,118 @@
+"""The HTML report (rendered in headless Chromium) and the full ``leaffab build``."""
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from leaffab.resources import template_path
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+needs_chromium = pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium (Debian package 'chromium') not installed")
+
+
+def chromium(*args, tmp_path):
+    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+           "--disable-background-networking", "--disable-component-update", "--disable-sync",
+           "--enable-logging=stderr", "--v=0", f"--user-data-dir={tmp_path / 'chrome-profile'}", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    d = tmp_path_factory.mktemp("report")
+    drops = d / "drops.csv"
+    drops.write_text("height_mm,outcome\n250,no_trigger\n300,no_trigger\n360,grasp\n420,grasp\n560,trigger_no_hold\n")
+    from leaffab.cli import main
+
+    assert main(["report", str(template_path("paper-prototype")), "--drops", str(drops), "-o", str(d / "report.html")]) == 0
+    return d
+
+
+def test_report_is_self_contained(report):
+    html = (report / "report.html").read_text()
+    assert "<script src" not in html and "<link" not in html
+    assert not re.search(r'(src|href)="(https?:)?//', html)
+    assert html.count('<img src="data:image/svg+xml;base64,') >= 10
+
+
+def test_report_states_the_threshold_and_interval_of_predict(report, run_cli):
+    code, out, err = run_cli("predict", template_path("paper-prototype"), "--json")
+    assert code == 0, err
+    pred = json.loads(out)
+    html = (report / "report.html").read_text()
+    lo, hi = pred["threshold_height_interval_m"]
+    assert f"h* = {pred['threshold_height_m'] * 1000:.1f} mm" in html
+    assert f"95 % interval {lo * 1000:.1f} mm to {hi * 1000:.1f} mm" in html
+    side = json.loads((report / "report.json").read_text())
+    assert side["prediction"]["threshold_height_m"] == pytest.approx(pred["threshold_height_m"], rel=1e-12)
+    # The paper's own 360 mm grasp sits just below the predicted 370 mm: 4 of the 5 trials agree.
+    assert side["drops"] == {"agree": 4, "trials": 5, "file": str(report / "drops.csv")}
+    assert "4 of 5 drop trials agree with the prediction" in html
+    for section in ("Crease pattern", "Laser-cut layers", "Crease calibration", "Energy landscape", "Drop threshold",
+                    "PET gap tuning", "Assembly", "Versions and inputs"):
+        assert f">{section}</h2>" in html
+
+
+@needs_chromium
+def test_report_renders_in_chromium_with_every_figure_and_no_console_errors(report, tmp_path):
+    url = (report / "report.html").as_uri()
+    dom = chromium("--virtual-time-budget=5000", "--dump-dom", url, tmp_path=tmp_path)
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    loaded = re.search(r'data-figures-loaded="(\d+)/(\d+)"', dom.stdout)
+    assert loaded, "the page's load check did not run"
+    ok, total = map(int, loaded.groups())
+    assert total >= 10 and ok == total
+    console = [line for line in dom.stderr.splitlines() if "CONSOLE" in line or "Uncaught" in line]
+    assert console == []
+
+    shot = tmp_path / "shot.png"
+    r = chromium("--window-size=1200,3000", f"--screenshot={shot}", url, tmp_path=tmp_path)
+    assert r.returncode == 0 and shot.exists(), r.stderr[-2000:]
+    from PIL import Image
+
+    img = np.asarray(Image.open(shot).convert("RGB"))
+    assert img.shape[:2] == (3000, 1200)
+    # The figures put colour on the page: crease lines, the calibration loops, the headline box.
+    coloured = np.abs(img.astype(int) - img.mean(axis=2, keepdims=True)).max(axis=2) > 40
+    assert coloured.mean() > 0.002
+    assert len(np.unique(img.reshape(-1, 3)[::37], axis=0)) > 200
+
+
+def test_build_with_the_bundled_defaults_writes_every_output_from_any_folder(tmp_path):
+    out = tmp_path / "out"
+    r = subprocess.run([sys.executable, "-m", "leaffab", "build", "-o", str(out)], capture_output=True, text=True,
+                       cwd=tmp_path, env={**os.environ, "PYTHONPATH": ""})
+    assert r.returncode == 0, r.stderr
+    names = {p.name for p in out.iterdir()}
+    layers = ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet"]
+    expected = {"pattern.fold", "pattern.svg", "manifest.json", "assembly.md", "calibration.json", "calibration.svg",
+                "prediction.json", "report.html", "report.json"} | {f"{l}.{x}" for l in layers for x in ("dxf", "svg")}
+    assert names == expected
+    pred = json.loads((out / "prediction.json").read_text())
+    assert pred["threshold_height_m"] == pytest.approx(0.3705, abs=0.002)
+    cal = json.loads((out / "calibration.json").read_text())
+    assert cal["kappa_per_width"]["value"] == pytest.approx(0.76, rel=0.01)
+    assert r.stdout.count("\n") == len(expected) and r.stderr == ""  # not a terminal: no progress lines
+
+
+def test_build_is_byte_identical_on_rerun(tmp_path, run_cli):
+    for d in ("a", "b"):
+        assert run_cli("build", template_path("theory-identical-kappa"), "-o", tmp_path / d)[0] == 0
+    a = sorted((tmp_path / "a").iterdir())
+    assert [p.name for p in a] == sorted(p.name for p in (tmp_path / "b").iterdir())
+    for p in a:
+        assert p.read_bytes() == (tmp_path / "b" / p.name).read_bytes(), p.name
+
+
+def test_failed_build_leaves_no_file(tmp_path, run_cli):
+    design = tmp_path / "d.toml"
+    design.write_text("[pattern]\nn_cell = 5\nL1_mm = 70.0\nL2_mm = 30.0\n[fabrication]\nsheet_mm = [100.0, 100.0]\n")
+    code, _, err = run_cli("build", design, "-o", tmp_path / "out")
+    assert code == 2 and err.startswith("leaffab: error:") and "sheet" in err
+    assert not (tmp_path / "out").exists()
