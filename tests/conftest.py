@@ -17,6 +17,24 @@ L2_mm = 30.0
 """
 
 
+@pytest.fixture(scope="session")
+def prototype():
+    """The bundled paper-prototype design."""
+    from leaffab.design import load_design
+    from leaffab.resources import template_path
+
+    return load_design(template_path("paper-prototype"))
+
+
+@pytest.fixture(scope="session")
+def theory():
+    """The bundled identical-kappa theory design (rest 120, -30 deg)."""
+    from leaffab.design import load_design
+    from leaffab.resources import template_path
+
+    return load_design(template_path("theory-identical-kappa"))
+
+
 @pytest.fixture
 def run_cli(capsys):
     """Run ``leaffab ARGS`` in-process; returns (exit status, stdout, stderr)."""

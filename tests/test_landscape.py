@@ -15,22 +15,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize_scalar
 
-from leaffab.design import design_from_dict, load_design
+from leaffab.design import design_from_dict
 from leaffab.energy.landscape import landscape, xi_csv, xi_map
 from leaffab.energy.springs import crease_angles, springs_for
 from leaffab.errors import LeaffabError
 from leaffab.kinematics.uniform import rho_boundary, rho_main
-from leaffab.resources import template_path
-
-
-@pytest.fixture(scope="module")
-def theory():
-    return load_design(template_path("theory-identical-kappa"))
-
-
-@pytest.fixture(scope="module")
-def prototype():
-    return load_design(template_path("paper-prototype"))
 
 
 @pytest.fixture(scope="module")

@@ -9,21 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from leaffab.design import design_from_dict, load_design
+from leaffab.design import design_from_dict
 from leaffab.energy.perforation import crease_perforation, perforate
 from leaffab.energy.springs import crease_angles, springs_for
 from leaffab.pattern import pattern_for
-from leaffab.resources import template_path
-
-
-@pytest.fixture(scope="module")
-def prototype():
-    return load_design(template_path("paper-prototype"))
-
-
-@pytest.fixture(scope="module")
-def theory():
-    return load_design(template_path("theory-identical-kappa"))
 
 
 def test_prototype_boundary_stiffness_by_hand(prototype):

@@ -19,6 +19,7 @@ import numpy as np
 
 from leaffab.calibration import units
 from leaffab.errors import LeaffabError
+from leaffab.inputfiles import read_input
 
 ROLES = ("time", "displacement", "force", "cycle", "angle", "moment")
 QUANTITY = {"time": "time", "displacement": "length", "force": "force", "cycle": "count", "angle": "angle",
@@ -245,14 +246,7 @@ def load_test(path: str | Path, *, columns: dict[str, str | None] | None = None)
         recognised from the usual English names.
     """
     p = Path(path)
-    if not p.exists():
-        raise LeaffabError(f"{p}: data file does not exist")
-    if p.is_dir():
-        raise LeaffabError(f"{p}: is a folder, expected a CSV file")
-    try:
-        raw = p.read_bytes()
-    except OSError as exc:
-        raise LeaffabError(f"{p}: cannot read: {exc.strerror}") from None
+    raw = read_input(p, what="data file")
     table = read_table(p, _decode(p, raw))
     chosen: dict[str, Column] = {}
     for role, wanted in (columns or {}).items():

@@ -25,6 +25,7 @@ from leaffab.design.model import (
 )
 from leaffab.design.schema import CREASE_TYPES, REQUIRED, SECTIONS, SECTIONS_BY_NAME, Key, Section
 from leaffab.errors import LeaffabError
+from leaffab.inputfiles import read_input
 
 RESERVED_LAYER_NAMES = ("pattern", "manifest", "assembly", "report")
 """Stems of other ``leaffab build`` outputs (pattern.fold/.svg, manifest.json, assembly.md, report.*):
@@ -42,14 +43,7 @@ def load_design(path: str | Path) -> Design:
     (5, 70.0, 30.0)
     """
     p = Path(path)
-    if not p.exists():
-        raise LeaffabError(f"{p}: design file does not exist")
-    if p.is_dir():
-        raise LeaffabError(f"{p}: is a folder, expected a design file (.toml)")
-    try:
-        raw = p.read_bytes()
-    except OSError as exc:
-        raise LeaffabError(f"{p}: cannot read: {exc.strerror}") from None
+    raw = read_input(p, what="design file")
     try:
         data = tomllib.loads(raw.decode("utf-8"))
     except UnicodeDecodeError:

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from leaffab.design import CreaseSpec, Design
 from leaffab.errors import LeaffabError
+from leaffab.inputfiles import read_input
 
 SECTION_OF_ROLE = {"boundary": "boundary", "main_inner": "main", "main_outer": "main", "sub": "sub"}
 _SIGN = {"boundary": -1.0, "main": 1.0, "sub": 1.0}  # main: inner valley rests at +r, outer at -r
@@ -57,11 +58,9 @@ def load_calibration(path: str | Path, design: Design | None = None) -> Calibrat
     """A calibration from a CAL.json file, or from a test CSV calibrated on the fly with the
     design's ``[calibration]`` fixture values."""
     p = Path(path)
-    if not p.exists():
-        raise LeaffabError(f"{p}: calibration file does not exist")
     if p.suffix.lower() == ".json":
         try:
-            obj = json.loads(p.read_text(encoding="utf-8"))
+            obj = json.loads(read_input(p, what="calibration file").decode("utf-8"))
         except (UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise LeaffabError(f"{p}: not a JSON calibration file: {exc}") from None
         if not isinstance(obj, dict):

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from leaffab.errors import LeaffabError
+from leaffab.inputfiles import read_input
 
 OUTCOMES = ("no_trigger", "grasp", "trigger_no_hold")
 """The paper's three drop outcomes (Fig 4c: cross, circle, triangle)."""
@@ -36,11 +37,9 @@ def read_drops(path: str | Path) -> tuple[Drop, ...]:
     """
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise LeaffabError(f"{p}: drop-test file does not exist") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise LeaffabError(f"{p}: cannot read drop-test file: {exc}") from None
+        text = read_input(p, what="drop-test file").decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise LeaffabError(f"{p}: drop-test file is not UTF-8 text") from None
     rows = list(csv.reader(line for line in text.splitlines() if line.strip()))
     if not rows:
         raise LeaffabError(f"{p}: empty drop-test file; expected columns height_mm,outcome")
