@@ -116,3 +116,27 @@ def test_failed_build_leaves_no_file(tmp_path, run_cli):
     code, _, err = run_cli("build", design, "-o", tmp_path / "out")
     assert code == 2 and err.startswith("leaffab: error:") and "sheet" in err
     assert not (tmp_path / "out").exists()
+
+
+def test_build_shows_progress_on_a_terminal_only(tmp_path):
+    import pty
+
+    master, slave = pty.openpty()
+    try:
+        r = subprocess.run([sys.executable, "-m", "leaffab", "build", str(template_path("theory-identical-kappa")),
+                            "-o", str(tmp_path / "out")], stdout=subprocess.DEVNULL, stderr=slave, timeout=120)
+        os.close(slave)
+        chunks = []
+        while True:
+            try:
+                data = os.read(master, 4096)
+            except OSError:
+                break
+            if not data:
+                break
+            chunks.append(data)
+    finally:
+        os.close(master)
+    assert r.returncode == 0
+    text = b"".join(chunks).decode()
+    assert "leaffab: cut files" in text and "leaffab: report" in text
