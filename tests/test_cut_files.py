@@ -267,3 +267,25 @@ def test_assembly_lists_the_stacking_steps_in_order(out):
     order = [text.index(f"`{n}`", text.index("## Steps")) for n in ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet"]]
     assert order == sorted(order)
     assert "LINER" in text
+
+
+@pytest.mark.parametrize("seeds", [("4", "5")])
+def test_files_are_byte_identical_across_processes_with_different_hash_seeds(tmp_path, seeds):
+    # Runs in one process share a string-hash seed, so set iteration order inside a writer
+    # looks stable there; separate interpreters with different seeds expose it (seeds 4 and 5
+    # gave two different CLASSES section orders in ezdxf's DXF output).
+    import os
+    import subprocess
+    import sys
+
+    outs = []
+    for seed in seeds:
+        out = tmp_path / f"seed{seed}"
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        subprocess.run([sys.executable, "-m", "leaffab", "cut", str(template_path("paper-prototype")), "-o", str(out)],
+                       check=True, env=env, capture_output=True)
+        outs.append(out)
+    names = sorted(p.name for p in outs[0].iterdir())
+    assert names == sorted(p.name for p in outs[1].iterdir())
+    for name in names:
+        assert (outs[0] / name).read_bytes() == (outs[1] / name).read_bytes(), name

@@ -81,6 +81,12 @@ def _render(ezdxf, drawing: Drawing) -> bytes:
             e.rgb = layer.color
     msp.dxf.extmin = (*_p((x0, y0)), 0.0)
     msp.dxf.extmax = (*_p((x1, y1)), 0.0)
+    # ezdxf registers the CLASS of every entity type in use while writing, iterating a set, so
+    # the CLASSES section order would follow the process's string-hash seed; register them now,
+    # in one sorted order, so write() finds nothing left to add.
+    doc.commit_pending_changes()
+    doc.classes.add_required_classes(doc.dxfversion)
+    doc.classes.classes = dict(sorted(doc.classes.classes.items()))
     buf = io.StringIO()
     doc.write(buf)
     return doc.encode(buf.getvalue())
