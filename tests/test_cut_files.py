@@ -110,6 +110,22 @@ def test_adhesives_stay_inside_the_leaf_and_out_of_every_crease_band(dxf, patter
             assert sum(p.intersection(band).area for p in pieces) < 1e-5, (name, label)  # mitre tips
 
 
+def test_adhesive_keeps_the_inset_from_every_gap_of_every_paper_layer_even_past_free_ends(dxf, pattern, manifest,
+                                                                                          design):
+    # Measured against each paper layer on its own (a gap of the top paper is bare even where the
+    # bottom paper is whole), with the kerf offset taken back off both: past a free end the
+    # paper's crease cut notches the panel corner, and no adhesive may lie there.
+    outline = union_all(pattern.panel_polygons())
+    h = manifest["kerf_mm"] / 2
+    inset = design.fabrication.adhesive_inset_mm
+    for paper in ("paper_bottom", "paper_top"):
+        gaps = outline.difference(union_all([p.buffer(-h, join_style="mitre") for p in dxf[paper][1]["CUT"]]))
+        for name in ("vhb", "adta"):
+            glue = union_all([p.buffer(-h, join_style="mitre") for p in dxf[name][1]["CUT"]])
+            assert glue.intersection(gaps).area < 1e-9, (name, paper)
+            assert glue.distance(gaps) >= inset - 1e-4, (name, paper)
+
+
 def test_liner_strips_cover_the_top_paper_cuts_inside_the_leaf(dxf, pattern, manifest):
     outline = union_all(pattern.panel_polygons())
     liner = union_all(dxf["adta"][1]["LINER"])

@@ -8,7 +8,7 @@ import math
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from shapely import STRtree
+from shapely import STRtree, union_all
 from shapely.geometry import LineString
 
 from _cut_readback import read_dxf
@@ -43,6 +43,7 @@ def test_written_pieces_are_valid_disjoint_and_pet_matches_the_manifest(tmp_path
     v = pattern.vertices_mm
     creases = [(r, LineString([v[a], v[b]])) for (a, b), r in zip(pattern.edges, pattern.edges_role) if r != "free"]
     boundary = [ln for r, ln in creases if r == "boundary"]
+    outline = union_all(pattern.panel_polygons())
     for entry in manifest["layers"]:
         _doc, polys, lines, _c, _t = read_dxf(out / f"{entry['name']}.dxf")
         pieces = polys["CUT"]
@@ -53,6 +54,13 @@ def test_written_pieces_are_valid_disjoint_and_pet_matches_the_manifest(tmp_path
             assert all(i == j for i, j in zip(*hits)), entry["name"]
         if entry["name"] in ("paper_bottom", "paper_top", "vhb", "adta"):
             assert len(pieces) == 4 * n
+        if entry["role"] == "adhesive":
+            # no adhesive in (or within the inset of) a gap of either paper layer
+            glue = union_all([p.buffer(-kerf / 2, join_style="mitre") for p in pieces])
+            for paper in ("paper_bottom", "paper_top"):
+                gaps = outline.difference(union_all([p.buffer(-kerf / 2, join_style="mitre")
+                                                     for p in read_dxf(out / f"{paper}.dxf")[1]["CUT"]]))
+                assert glue.distance(gaps) >= design.fabrication.adhesive_inset_mm - 1e-4, (entry["name"], paper)
         if entry["role"] != "stiffener":
             continue
         assert len(pieces) == n

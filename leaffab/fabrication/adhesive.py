@@ -15,17 +15,21 @@ from shapely.geometry import Polygon
 from leaffab.errors import LeaffabError
 
 
-def _crease_bands(frames, half_widths: dict[int, float], extra_mm: float):
-    return shapely.union_all([f.rect(0.0, f.length_mm, -(half_widths[f.crease] + extra_mm),
-                                     half_widths[f.crease] + extra_mm) for f in frames])
+def _crease_bands(frames, half_widths: dict[int, float], extra_mm: float, extend: dict[int, tuple[float, float]]):
+    return shapely.union_all([f.rect(-extend[f.crease][0], f.length_mm + extend[f.crease][1],
+                                     -(half_widths[f.crease] + extra_mm), half_widths[f.crease] + extra_mm)
+                              for f in frames])
 
 
 def adhesive_pieces(layer_name: str, faces: list[Polygon], outline: Polygon, frames, half_widths: dict[int, float],
-                    *, inset_mm: float) -> tuple[Polygon, ...]:
+                    *, inset_mm: float, extend: dict[int, tuple[float, float]]) -> tuple[Polygon, ...]:
     """Each panel less the crease bands widened by ``inset_mm`` and less an ``inset_mm`` rim at the
-    leaf's free edges. A panel's piece is its largest part; stray slivers (< 1 % of it, cut off
+    leaf's free edges. A band is carried past a free end as far as the paper's crease cut is
+    (``extend``: crease -> (before start, after end)): where the free edge meets the crease at an
+    angle, that cut notches the panel corner beyond the crease end, and adhesive there would lie
+    bare in the gap. A panel's piece is its largest part; stray slivers (< 1 % of it, cut off
     where several bands meet) are dropped, anything larger is an error."""
-    bands = _crease_bands(frames, half_widths, inset_mm)
+    bands = _crease_bands(frames, half_widths, inset_mm, extend)
     inner = outline.buffer(-inset_mm, join_style="mitre") if inset_mm > 0 else outline
     out = []
     for i, face in enumerate(faces):

@@ -139,7 +139,8 @@ def fabricate(design, *, kerf_mm: float | None = None) -> Fabrication:
             pieces = panel_pieces(s.name, outline, faces, cuts)
             nominal.append(LayerCut(s, pieces, tuple(f"panel {i + 1}" for i in range(len(pieces)))))
         elif s.role == "adhesive":
-            pieces = adhesive_pieces(s.name, faces, outline, frames, half_widths, inset_mm=fab.adhesive_inset_mm)
+            pieces = adhesive_pieces(s.name, faces, outline, frames, half_widths, inset_mm=fab.adhesive_inset_mm,
+                                     extend=extend)
             liner = (liner_strips(frames, half_widths, outline, extra_mm=fab.adhesive_inset_mm / 2, extend=extend)
                      if s.name in liners else ())
             nominal.append(LayerCut(s, pieces, tuple(f"adhesive of panel {i + 1}" for i in range(len(pieces))),
