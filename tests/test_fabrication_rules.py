@@ -147,3 +147,12 @@ def test_design_without_pet_creases_still_cuts_every_layer(tmp_path):
 
     out = cut_outputs(d, formats=("dxf",))
     assert "pet.dxf" in out and b"LWPOLYLINE" in out["paper_top.dxf"]
+
+
+def test_overlapping_pet_strips_are_named_as_such_not_blamed_on_the_kerf(tmp_path, capsys):
+    # PET on main_inner and boundary: the strips on O-A1 and O-B5 both fill the 36 deg sector
+    # between those creases near O, 4 mm either side of their lines, so they overlap in the
+    # design itself; with no kerf at all the error used to read "narrower than the kerf".
+    err = _cut_error(tmp_path, capsys, _design(**{"pet.creases": ["boundary", "main_inner"]}), "--kerf", "0")
+    assert "[pet] strip_width_mm 8" in err and "overlap" in err and "kerf" not in err
+    assert "main_inner O-A1" in err and "boundary O-B5" in err

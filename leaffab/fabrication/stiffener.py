@@ -13,7 +13,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import shapely
+from shapely import STRtree
 from shapely.geometry import Polygon
+
+from leaffab.errors import LeaffabError
 
 from leaffab.energy.perforation import Perforation
 
@@ -43,4 +46,20 @@ def pet_strips(frames, perforations: dict[int, Perforation], pet, outline: Polyg
         cuts = tuple((tuple(map(float, f.to_global(a, 0.0))), tuple(map(float, f.to_global(b, 0.0))))
                      for a, b in perf.cuts)
         out.append(PetStrip(f, perf, strip, cuts))
+    _check_apart(out, pet)
     return tuple(out)
+
+
+def _check_apart(strips, pet) -> None:
+    """Strips on creases that meet (or run side by side) must not overlap or touch: they would
+    be cut as one piece whatever the kerf. (Gaps narrower than the kerf are the kerf check's.)"""
+    if len(strips) < 2:
+        return
+    tree = STRtree([st.strip for st in strips])
+    for i, j in zip(*tree.query([st.strip for st in strips], predicate="intersects")):
+        if i < j:
+            raise LeaffabError(
+                f"[pet] strip_width_mm {pet.strip_width_mm:g}, clearance_mm {pet.clearance_mm:g}: the PET strips on "
+                f"{strips[i].frame.label} and {strips[j].frame.label} overlap or touch, so they would be cut as one "
+                "piece; use narrower strips, more clearance, or fewer PET crease roles"
+            )
