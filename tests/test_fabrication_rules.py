@@ -156,3 +156,19 @@ def test_overlapping_pet_strips_are_named_as_such_not_blamed_on_the_kerf(tmp_pat
     err = _cut_error(tmp_path, capsys, _design(**{"pet.creases": ["boundary", "main_inner"]}), "--kerf", "0")
     assert "[pet] strip_width_mm 8" in err and "overlap" in err and "kerf" not in err
     assert "main_inner O-A1" in err and "boundary O-B5" in err
+
+
+def test_pet_creases_without_a_stiffener_layer_are_refused(tmp_path, capsys):
+    # [pet].creases = ["boundary"] feeds the PET stiffness into the prediction; a stack without
+    # a PET layer used to cut silently with no strips at all.
+    data = _design()
+    data["layers"] = [layer for layer in data["layers"] if layer["role"] != "stiffener"]
+    err = _cut_error(tmp_path, capsys, data)
+    assert "[[layers]]" in err and "stiffener" in err and "[pet].creases lists boundary" in err
+
+
+def test_stack_without_pet_layer_cuts_when_no_crease_carries_pet(tmp_path):
+    data = _design(**{"pet.creases": []})
+    data["layers"] = [layer for layer in data["layers"] if layer["role"] != "stiffener"]
+    assert main(["cut", str(_write(tmp_path, data)), "-o", str(tmp_path / "out")]) == 0
+    assert not (tmp_path / "out" / "pet.dxf").exists() and (tmp_path / "out" / "paper_top.dxf").exists()

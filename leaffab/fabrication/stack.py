@@ -53,7 +53,7 @@ def layer_stack(design) -> tuple[StackLayer, ...]:
     """The design's ``[[layers]]`` (bottom to top) with heights about the hinge mid-plane.
 
     Raises :class:`LeaffabError` unless there is exactly one hinge layer and at least one panel
-    layer.
+    layer, and a stiffener layer when ``[pet].creases`` lists any crease.
     """
     specs = design.layers
     where = f"{design.source or '<design>'}: [[layers]]"
@@ -63,6 +63,11 @@ def layer_stack(design) -> tuple[StackLayer, ...]:
                            f"found {len(hinges)}")
     if not any(s.role == "panel" for s in specs):
         raise LeaffabError(f"{where}: no layer has role 'panel'; the leaf needs at least one paper layer")
+    if design.pet.creases and not any(s.role == "stiffener" for s in specs):
+        # the energy model stiffens those creases with PET; cutting without it would make a leaf
+        # that does not match the prediction
+        raise LeaffabError(f"{where}: no layer has role 'stiffener', but [pet].creases lists "
+                           f"{', '.join(design.pet.creases)}; add the PET layer or set [pet].creases = []")
     z = [0.0]
     for s in specs:
         z.append(z[-1] + s.thickness_mm)
