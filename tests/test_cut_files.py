@@ -183,6 +183,16 @@ def test_pet_strips_keep_clearance_from_every_other_crease(dxf, pattern, design,
             assert nominal.distance(line) >= design.pet.clearance_mm - 1e-6
 
 
+def test_each_pet_strip_lies_only_on_the_two_top_paper_panels_beside_its_crease(dxf, manifest):
+    # bonded to any third panel it would bridge (and lock) a neighbouring crease
+    h = manifest["kerf_mm"] / 2
+    panels = [p.buffer(-h, join_style="mitre") for p in dxf["paper_top"][1]["CUT"]]
+    for strip in dxf["pet"][1]["CUT"]:
+        nominal = strip.buffer(-h, join_style="mitre")
+        under = [k for k, p in enumerate(panels) if nominal.intersection(p).area > 1e-6]
+        assert len(under) == 2, under
+
+
 def test_registration_holes_are_identical_on_every_layer_and_outside_the_part(dxf, pattern):
     outline = union_all(pattern.panel_polygons())
     holes = {name: sorted((round(c[0], 6), round(c[1], 6), round(r, 6)) for layer, c, r in d[3] if layer == "FRAME")

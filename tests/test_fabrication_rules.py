@@ -172,3 +172,12 @@ def test_stack_without_pet_layer_cuts_when_no_crease_carries_pet(tmp_path):
     data["layers"] = [layer for layer in data["layers"] if layer["role"] != "stiffener"]
     assert main(["cut", str(_write(tmp_path, data)), "-o", str(tmp_path / "out")]) == 0
     assert not (tmp_path / "out" / "pet.dxf").exists() and (tmp_path / "out" / "paper_top.dxf").exists()
+
+
+def test_pet_strip_over_the_teeth_of_a_neighbouring_crease_is_refused(tmp_path, capsys):
+    # Hand estimate on the prototype: main_inner O-A1's teeth start about 11 mm from O, where its
+    # 5.1 mm band clears the boundary band; there the far panel's 1.5 mm teeth come to about
+    # 11 sin 36 - 1.5 cos 36 = 5.3 mm from the boundary line O-B1, inside a 14 mm strip (7 mm
+    # either side) although the strip keeps 0.5 mm from the main_inner line itself.
+    err = _cut_error(tmp_path, capsys, _design(**{"pet.strip_width_mm": 14.0}))
+    assert "[pet] strip_width_mm 14" in err and "PET strip on boundary O-B" in err and "main_inner O-A" in err

@@ -20,7 +20,7 @@ from leaffab.fabrication.marks import check_sheet, marks_for
 from leaffab.fabrication.motion import fold_ranges
 from leaffab.fabrication.panels import panel_pieces
 from leaffab.fabrication.stack import layer_stack
-from leaffab.fabrication.stiffener import pet_strips
+from leaffab.fabrication.stiffener import check_bond, pet_strips
 
 
 
@@ -151,6 +151,12 @@ def fabricate(design, *, kerf_mm: float | None = None) -> Fabrication:
             nominal.append(LayerCut(s, tuple(st.strip for st in strips),
                                     tuple(f"PET strip on {st.frame.label}" for st in strips),
                                     lines=tuple(c for st in strips for c in st.cuts)))
+
+    for lc in nominal:
+        if lc.layer.role == "stiffener":
+            bonded = min((p for p in nominal if p.layer.role == "panel"),
+                         key=lambda p: abs(p.layer.index - lc.layer.index))
+            check_bond(strips, frames, bonded.layer.name, bonded.pieces, design.pet)
 
     marks = marks_for(outline.bounds, max((_label(design, s, kerf) for s in stack), key=len))
     check_sheet(marks, fab.sheet_mm)

@@ -63,3 +63,24 @@ def _check_apart(strips, pet) -> None:
                 f"{strips[i].frame.label} and {strips[j].frame.label} overlap or touch, so they would be cut as one "
                 "piece; use narrower strips, more clearance, or fewer PET crease roles"
             )
+
+
+def check_bond(strips, frames, layer_name: str, pieces, pet, *, area_tol_mm2: float = 1e-6) -> None:
+    """A strip bonds to the panel layer it lies on (``pieces``, one per panel, face order), so it
+    may cover only the two panels beside its own crease. Keeping ``clearance_mm`` from another
+    crease's line is not enough where that crease's comb teeth reach past the line: a strip over
+    a tooth of the far panel would glue the two panels of that crease together and lock it."""
+    for st in strips:
+        own = {st.frame.left_face, st.frame.right_face}
+        for k, piece in enumerate(pieces):
+            if k in own or st.strip.intersection(piece).area <= area_tol_mm2:
+                continue
+            other = min((f for f in frames if f.crease != st.frame.crease and k in (f.left_face, f.right_face)
+                         and ({f.left_face, f.right_face} & own)),
+                        key=lambda f: f.line.distance(st.strip.intersection(piece)), default=None)
+            across = f" across crease {other.label}" if other is not None else ""
+            raise LeaffabError(
+                f"[pet] strip_width_mm {pet.strip_width_mm:g}: the PET strip on {st.frame.label} lies over "
+                f"panel {k + 1} of layer {layer_name}{across} (its comb teeth reach past the crease line), so "
+                "bonding it would lock that crease; use narrower strips"
+            )
