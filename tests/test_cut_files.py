@@ -110,6 +110,22 @@ def test_adhesives_stay_inside_the_leaf_and_out_of_every_crease_band(dxf, patter
             assert sum(p.intersection(band).area for p in pieces) < 1e-5, (name, label)  # mitre tips
 
 
+def test_adhesive_keeps_the_inset_from_every_gap_of_every_paper_layer_even_past_free_ends(dxf, pattern, manifest,
+                                                                                          design):
+    # Measured against each paper layer on its own (a gap of the top paper is bare even where the
+    # bottom paper is whole), with the kerf offset taken back off both: past a free end the
+    # paper's crease cut notches the panel corner, and no adhesive may lie there.
+    outline = union_all(pattern.panel_polygons())
+    h = manifest["kerf_mm"] / 2
+    inset = design.fabrication.adhesive_inset_mm
+    for paper in ("paper_bottom", "paper_top"):
+        gaps = outline.difference(union_all([p.buffer(-h, join_style="mitre") for p in dxf[paper][1]["CUT"]]))
+        for name in ("vhb", "adta"):
+            glue = union_all([p.buffer(-h, join_style="mitre") for p in dxf[name][1]["CUT"]])
+            assert glue.intersection(gaps).area < 1e-9, (name, paper)
+            assert glue.distance(gaps) >= inset - 1e-4, (name, paper)
+
+
 def test_liner_strips_cover_the_top_paper_cuts_inside_the_leaf(dxf, pattern, manifest):
     outline = union_all(pattern.panel_polygons())
     liner = union_all(dxf["adta"][1]["LINER"])
@@ -165,6 +181,16 @@ def test_pet_strips_keep_clearance_from_every_other_crease(dxf, pattern, design,
             if role == "boundary" and nominal.buffer(1e-6).intersects(line.interpolate(0.5, normalized=True)):
                 continue
             assert nominal.distance(line) >= design.pet.clearance_mm - 1e-6
+
+
+def test_each_pet_strip_lies_only_on_the_two_top_paper_panels_beside_its_crease(dxf, manifest):
+    # bonded to any third panel it would bridge (and lock) a neighbouring crease
+    h = manifest["kerf_mm"] / 2
+    panels = [p.buffer(-h, join_style="mitre") for p in dxf["paper_top"][1]["CUT"]]
+    for strip in dxf["pet"][1]["CUT"]:
+        nominal = strip.buffer(-h, join_style="mitre")
+        under = [k for k, p in enumerate(panels) if nominal.intersection(p).area > 1e-6]
+        assert len(under) == 2, under
 
 
 def test_registration_holes_are_identical_on_every_layer_and_outside_the_part(dxf, pattern):
@@ -267,3 +293,25 @@ def test_assembly_lists_the_stacking_steps_in_order(out):
     order = [text.index(f"`{n}`", text.index("## Steps")) for n in ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet"]]
     assert order == sorted(order)
     assert "LINER" in text
+
+
+@pytest.mark.parametrize("seeds", [("4", "5")])
+def test_files_are_byte_identical_across_processes_with_different_hash_seeds(tmp_path, seeds):
+    # Runs in one process share a string-hash seed, so set iteration order inside a writer
+    # looks stable there; separate interpreters with different seeds expose it (seeds 4 and 5
+    # gave two different CLASSES section orders in ezdxf's DXF output).
+    import os
+    import subprocess
+    import sys
+
+    outs = []
+    for seed in seeds:
+        out = tmp_path / f"seed{seed}"
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        subprocess.run([sys.executable, "-m", "leaffab", "cut", str(template_path("paper-prototype")), "-o", str(out)],
+                       check=True, env=env, capture_output=True)
+        outs.append(out)
+    names = sorted(p.name for p in outs[0].iterdir())
+    assert names == sorted(p.name for p in outs[1].iterdir())
+    for name in names:
+        assert (outs[0] / name).read_bytes() == (outs[1] / name).read_bytes(), name

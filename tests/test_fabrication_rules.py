@@ -147,3 +147,37 @@ def test_design_without_pet_creases_still_cuts_every_layer(tmp_path):
 
     out = cut_outputs(d, formats=("dxf",))
     assert "pet.dxf" in out and b"LWPOLYLINE" in out["paper_top.dxf"]
+
+
+def test_overlapping_pet_strips_are_named_as_such_not_blamed_on_the_kerf(tmp_path, capsys):
+    # PET on main_inner and boundary: the strips on O-A1 and O-B5 both fill the 36 deg sector
+    # between those creases near O, 4 mm either side of their lines, so they overlap in the
+    # design itself; with no kerf at all the error used to read "narrower than the kerf".
+    err = _cut_error(tmp_path, capsys, _design(**{"pet.creases": ["boundary", "main_inner"]}), "--kerf", "0")
+    assert "[pet] strip_width_mm 8" in err and "overlap" in err and "kerf" not in err
+    assert "main_inner O-A1" in err and "boundary O-B5" in err
+
+
+def test_pet_creases_without_a_stiffener_layer_are_refused(tmp_path, capsys):
+    # [pet].creases = ["boundary"] feeds the PET stiffness into the prediction; a stack without
+    # a PET layer used to cut silently with no strips at all.
+    data = _design()
+    data["layers"] = [layer for layer in data["layers"] if layer["role"] != "stiffener"]
+    err = _cut_error(tmp_path, capsys, data)
+    assert "[[layers]]" in err and "stiffener" in err and "[pet].creases lists boundary" in err
+
+
+def test_stack_without_pet_layer_cuts_when_no_crease_carries_pet(tmp_path):
+    data = _design(**{"pet.creases": []})
+    data["layers"] = [layer for layer in data["layers"] if layer["role"] != "stiffener"]
+    assert main(["cut", str(_write(tmp_path, data)), "-o", str(tmp_path / "out")]) == 0
+    assert not (tmp_path / "out" / "pet.dxf").exists() and (tmp_path / "out" / "paper_top.dxf").exists()
+
+
+def test_pet_strip_over_the_teeth_of_a_neighbouring_crease_is_refused(tmp_path, capsys):
+    # Hand estimate on the prototype: main_inner O-A1's teeth start about 11 mm from O, where its
+    # 5.1 mm band clears the boundary band; there the far panel's 1.5 mm teeth come to about
+    # 11 sin 36 - 1.5 cos 36 = 5.3 mm from the boundary line O-B1, inside a 14 mm strip (7 mm
+    # either side) although the strip keeps 0.5 mm from the main_inner line itself.
+    err = _cut_error(tmp_path, capsys, _design(**{"pet.strip_width_mm": 14.0}))
+    assert "[pet] strip_width_mm 14" in err and "PET strip on boundary O-B" in err and "main_inner O-A" in err
