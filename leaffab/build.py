@@ -80,4 +80,4 @@ def build(design: Design, outdir: Path, *, protect: tuple[Path, ...] = (), progr
     """Write every output for ``design`` into ``outdir``; returns (written paths, notes)."""
     outputs, notes = build_outputs(design, progress=progress)
     progress(f"writing {len(outputs)} files to {outdir}")
-    return [atomic.write_bytes(outdir / name, data, protect=protect) for name, data in sorted(outputs.items())], notes
+    return atomic.write_many({outdir / name: data for name, data in sorted(outputs.items())}, protect=protect), notes

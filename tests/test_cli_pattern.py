@@ -119,7 +119,8 @@ def test_missing_design_file_is_named(tmp_path, run_cli):
 def test_output_onto_the_design_file_is_refused_and_the_design_survives(tmp_path, run_cli):
     from leaffab.resources import template_path
 
-    design = tmp_path / "d.toml"
+    # Named .fold so that the -o suffix check passes and the input guard is what refuses it.
+    design = tmp_path / "d.fold"
     design.write_bytes(template_path("paper-prototype").read_bytes())
     before = design.read_bytes()
     code, _, err = run_cli("pattern", design, "-o", design)

@@ -59,8 +59,7 @@ def run(args) -> int:
         from leaffab.calibration.plot import calibration_figure
 
         outputs[args.plot] = calibration_figure(result, fmt=plot_fmt)
-    for path, data in outputs.items():
-        atomic.write_bytes(path, data, protect=common.inputs(args))
+    atomic.write_many(outputs, protect=common.inputs(args))
     if args.json:
         common.print_json(doc)
     else:

@@ -40,6 +40,7 @@ def run(args) -> int:
     design = common.load(args)
     outputs = cut_outputs(design, formats=formats, kerf_mm=args.kerf)
     outdir = Path(args.output)
-    for name, data in sorted(outputs.items()):
-        print(atomic.write_bytes(outdir / name, data, protect=common.inputs(args)))
+    for path in atomic.write_many({outdir / name: data for name, data in sorted(outputs.items())},
+                                  protect=common.inputs(args)):
+        print(path)
     return 0

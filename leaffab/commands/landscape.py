@@ -85,15 +85,17 @@ def run(args) -> int:
     design = common.load(args)
     ls = landscape(design, rest_main_deg=args.rest_main, rest_boundary_deg=args.rest_boundary, points=points)
     if args.plot or args.plot_path:
+        from leaffab import atomic
         from leaffab.plots import landscape as pl
 
         title = f"{design.name}: rest ({ls.rest_main_deg:g}, {ls.rest_boundary_deg:g}) deg"
+        outputs = []
         if args.plot:
-            pl.save(pl.landscape_figure(ls, title=title), args.plot, protect=common.inputs(args))
+            outputs.append((args.plot, pl.render(pl.landscape_figure(ls, title=title), args.plot)))
         if args.plot_path:
-            pl.save(pl.path_figure(ls.path, title=f"{design.name}: uniform folding path (n = "
-                                   f"{design.pattern.n_cell})"), args.plot_path, protect=common.inputs(args),
-                    option="--plot-path")
+            fig = pl.path_figure(ls.path, title=f"{design.name}: uniform folding path (n = {design.pattern.n_cell})")
+            outputs.append((args.plot_path, pl.render(fig, args.plot_path, "--plot-path")))
+        atomic.write_many(outputs, protect=common.inputs(args))
     if args.json:
         common.print_json(ls.as_json())
     else:

@@ -26,12 +26,14 @@ def run(args) -> int:
     from leaffab.pattern.svg import crease_pattern_drawing
     from leaffab.writers.svg import render_svg
 
+    common.require_suffix(args.output, (".fold",), "-o")
+    if args.svg:
+        common.require_suffix(args.svg, (".svg",), "--svg")
     design = common.load(args)
     pattern = pattern_for(design)
     title = f"{design.name} crease pattern"
     outputs = {args.output: fold_json(pattern, title=title).encode()}
     if args.svg:
         outputs[args.svg] = render_svg(crease_pattern_drawing(pattern, title=title))
-    for path, data in outputs.items():
-        atomic.write_bytes(path, data, protect=common.inputs(args))
+    atomic.write_many(outputs, protect=common.inputs(args))
     return 0

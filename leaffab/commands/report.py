@@ -31,7 +31,7 @@ def run(args) -> int:
     rep = make_report(design, calibration=values, calibration_result=result, drops=drops, drops_path=args.drops,
                       progress=common.progress)
     sidecar = out.with_suffix(".json")
-    atomic.write_text(sidecar, json.dumps(rep.data, indent=1, allow_nan=False) + "\n", protect=common.inputs(args))
-    atomic.write_text(out, rep.html, protect=common.inputs(args))
+    atomic.write_many({sidecar: (json.dumps(rep.data, indent=1, allow_nan=False) + "\n").encode(),
+                       out: rep.html.encode()}, protect=common.inputs(args))
     print(out)
     return 0

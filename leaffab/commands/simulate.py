@@ -26,7 +26,7 @@ def register(sub) -> None:
                    "cells are numbered 1..n counter-clockwise; all cells (or 'all') is the uniform mode")
     p.add_argument("--step-deg", type=float, default=0.5, metavar="DEG",
                    help=f"control increment per step, 0 < DEG <= {_MAX_STEP_DEG:g} (default 0.5)")
-    p.add_argument("--max-steps", type=int, metavar="N", help="at most N steps after the start")
+    p.add_argument("--max-steps", type=int, metavar="N", help="at most N steps after the start (count; default: until the path ends)")
     p.add_argument("--start-psi", type=float, metavar="DEG",
                    help="start on the uniform path at this Euler angle instead (psi < 0 open, > 0 closed)")
     p.add_argument("--json", action="store_true", help="print the path as JSON")
@@ -167,8 +167,7 @@ def run(args) -> int:
 
         frames = path_frames(pattern, path, max_frames=60)
         outputs[args.gif] = path_gif(pattern, [f[0] for f in frames], [f[2] for f in frames])
-    for target, data in outputs.items():
-        atomic.write_bytes(target, data, protect=common.inputs(args))
+    atomic.write_many(outputs, protect=common.inputs(args))
 
     steps = [
         {

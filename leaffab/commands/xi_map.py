@@ -15,7 +15,7 @@ def register(sub) -> None:
     )
     common.add_design_argument(p)
     p.add_argument("--step", type=float, default=1.0, metavar="DEG",
-                   help="grid step of both rest angles, deg in (0, 180] (default 1: 181 x 181 points)")
+                   help="grid step of both rest angles, deg in [0.1, 180] (default 1: 181 x 181 points)")
     p.add_argument("--csv", metavar="FILE", help="write rest_main_deg,rest_boundary_deg,delta_E_g_J,"
                    "delta_E_r_J,xi, one row per grid point (J; empty where not bistable)")
     p.add_argument("--plot", metavar="FILE", help="write the xi surface with its xi = 0 contour (rest "
@@ -39,16 +39,19 @@ def run(args) -> int:
     design = common.load(args)
     m = xi_map(design, step_deg=args.step)
     protect = common.inputs(args)
+    outputs = []
     if args.csv:
-        atomic.write_text(args.csv, xi_csv(m), protect=protect)
+        outputs.append((args.csv, xi_csv(m).encode()))
     if args.plot or args.plot_family:
         from leaffab.plots import landscape as pl
 
         if args.plot:
-            pl.save(pl.xi_figure(m, title=f"{design.name}: energy ratio $\\xi$"), args.plot, protect=protect)
+            fig = pl.xi_figure(m, title=f"{design.name}: energy ratio $\\xi$")
+            outputs.append((args.plot, pl.render(fig, args.plot)))
         if args.plot_family:
             curves = [(r, landscape(design, rest_main_deg=r, rest_boundary_deg=-r)) for r in range(0, 181, 20)]
-            pl.save(pl.family_figure(curves), args.plot_family, protect=protect, option="--plot-family")
+            outputs.append((args.plot_family, pl.render(pl.family_figure(curves), args.plot_family, "--plot-family")))
+    atomic.write_many(outputs, protect=protect)
     bi = m.bistable
     n = m.xi.size
     print(f"{design.name}: {len(m.rest_main_deg)} x {len(m.rest_boundary_deg)} rest-angle pairs "

@@ -30,13 +30,11 @@ def _figure(**kw):
     return Figure(figsize=kw.pop("figsize", (6.4, 4.8)), layout="constrained", **kw)
 
 
-def save(fig, path, *, protect=(), option: str = "--plot") -> Path:
-    """Write ``fig`` to ``path`` (SVG or PNG by suffix) atomically."""
-    from leaffab import atomic
+def render(fig, path, option: str = "--plot") -> bytes:
+    """``fig`` as the bytes of ``path``'s format (SVG or PNG by suffix)."""
     from leaffab.plots.output import figure_bytes
 
-    p = check_plot_path(path, option)
-    return atomic.write_bytes(p, figure_bytes(fig, p.suffix.lower()[1:]), protect=protect)
+    return figure_bytes(fig, check_plot_path(path, option).suffix.lower()[1:])
 
 
 def path_figure(path, *, title: str = "Uniform folding path"):
