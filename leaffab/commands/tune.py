@@ -21,6 +21,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    import math
     from dataclasses import replace
 
     from leaffab import atomic
@@ -29,8 +30,8 @@ def run(args) -> int:
     from leaffab.errors import LeaffabError
     from leaffab.prediction.tuning import tune
 
-    if not args.min_gap > 0:
-        raise LeaffabError(f"--min-gap: must be > 0 mm, got {args.min_gap:g}")
+    if not (math.isfinite(args.min_gap) and args.min_gap > 0):
+        raise LeaffabError(f"--min-gap: must be a finite length > 0 mm, got {args.min_gap:g}")
     if args.output:
         common.require_suffix(args.output, (".toml",), "-o")
     design = common.load(args)

@@ -36,6 +36,10 @@ DEFAULT_POINTS = 2001
 MAP_POINTS = 577
 """Samples of the uniform path per rest-angle pair in :func:`xi_map` (0.25 deg apart for n = 5)."""
 
+MIN_MAP_STEP_DEG = 0.1
+"""Finest :func:`xi_map` grid: 1801 x 1801 pairs take about half a minute; a finer step would run
+for hours or exhaust memory (time and memory grow as 1 / step^2)."""
+
 _ZOOM_SAMPLES = 21
 _ZOOM_ROUNDS = 6
 """Each zoom round resamples the bracket at 21 points and keeps the two intervals around the best
@@ -368,8 +372,8 @@ def xi_map(design, *, step_deg: float = 1.0, points: int = MAP_POINTS, pattern=N
     at psi = 0 and the branch ends, where the sample is kept (E has a kink or an end there). With the
     default ``points`` this reproduces :func:`landscape` to about 1e-6 relative in dE.
     """
-    if not (math.isfinite(step_deg) and 0 < step_deg <= 180):
-        raise LeaffabError(f"--step: must be in (0, 180] deg, got {step_deg:g}")
+    if not (math.isfinite(step_deg) and MIN_MAP_STEP_DEG <= step_deg <= 180):
+        raise LeaffabError(f"--step: must be in [{MIN_MAP_STEP_DEG:g}, 180] deg, got {step_deg:g}")
     count = int(math.floor(180.0 / step_deg + 1e-9)) + 1
     rest_main = np.arange(count) * step_deg
     rest_boundary = -rest_main[::-1]

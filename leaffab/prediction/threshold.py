@@ -105,8 +105,8 @@ def predict(design: Design, calibration: CalibrationValues | None = None, *,
     interval collapses to the point (no uncertainty is known).
     """
     mass = design.ball.mass_g if ball_mass_g is None else float(ball_mass_g)
-    if not mass > 0:
-        raise LeaffabError(f"--ball-mass: must be > 0 g, got {mass:g}")
+    if not (math.isfinite(mass) and mass > 0):
+        raise LeaffabError(f"--ball-mass: must be a finite mass > 0 g, got {mass:g}")
     used = design if calibration is None else apply_calibration(design, calibration)
     ls = bistable_landscape(used)
     h = threshold_height_m(ls.delta_E_g_J, mass)
