@@ -187,6 +187,25 @@ def _crease(section: Section, table: Any, where: str) -> CreaseSpec:
     return CreaseSpec(vals["kappa"], vals["kappa_per_width"], vals["rest_angle_deg"])
 
 
+MAX_LENGTH_MM = 1e6
+"""Longest crease a design may give (1 km): beyond it squared lengths overflow the geometry."""
+
+MAX_LENGTH_RATIO = 1e6
+"""Largest ratio of two crease lengths: beyond it a vertex coincides with its neighbour in floating
+point and the pattern degenerates."""
+
+
+def _check_proportions(p: PatternSpec, where: str) -> None:
+    lengths = {"L1_mm": p.L1_mm, "L2_mm": p.L2_mm, "outer_length_mm": p.outer_length_mm}
+    for name, v in lengths.items():
+        if v > MAX_LENGTH_MM:
+            raise LeaffabError(f"{where} {name}: must be <= {MAX_LENGTH_MM:g} mm, got {v:g}")
+    (lo_name, lo), (hi_name, hi) = min(lengths.items(), key=lambda kv: kv[1]), max(lengths.items(), key=lambda kv: kv[1])
+    if hi > MAX_LENGTH_RATIO * lo:
+        raise LeaffabError(f"{where} {lo_name}: {lo:g} mm is more than {MAX_LENGTH_RATIO:g} times shorter than "
+                           f"{hi_name} {hi:g} mm; the pattern would degenerate")
+
+
 def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
     """Validate a parsed design (as :func:`tomllib.loads` returns it) and build a :class:`Design`.
 
@@ -205,6 +224,7 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
         raise LeaffabError(f"{where}: missing required section [pattern]")
     pv = _read_table(s, t, w, use_defaults=True)
     pattern = PatternSpec(pv["n_cell"], pv["L1_mm"], pv["L2_mm"], pv["outer_length_mm"] or pv["L1_mm"])
+    _check_proportions(pattern, w)
 
     def simple(name: str) -> dict[str, Any]:
         s, t, w = table(name)

@@ -95,6 +95,11 @@ def fabricate(design, *, kerf_mm: float | None = None) -> Fabrication:
         half_widths[f.crease] = band_half_width_mm({k: g.gap_mm for k, g in gaps[f.crease].items()},
                                                    comb.tooth_depth_mm)
 
+    # Before any geometry: a tooth narrower than the kerf (or than nothing) is refused at once,
+    # where building the comb first would take minutes for a pitch of a few micrometres.
+    check_features(kerf, comb=comb, gaps={(f.label, k): g.gap_mm for f in frames for k, g in gaps[f.crease].items()},
+                   pet=design.pet, has_cuts=any(p.n_cuts for p in springs.perforations.values()))
+
     checked = set()
     for f in frames:
         v, m = float(ranges.valley_max_rad[f.crease]), float(ranges.mountain_max_rad[f.crease])
@@ -154,8 +159,6 @@ def fabricate(design, *, kerf_mm: float | None = None) -> Fabrication:
     marks = marks_for(outline.bounds, max((_label(design, s, kerf) for s in stack), key=len))
     check_sheet(marks, fab.sheet_mm)
 
-    check_features(kerf, comb=comb, gaps={(f.label, k): g.gap_mm for f in frames for k, g in gaps[f.crease].items()},
-                   pet=design.pet, has_cuts=any(st.cuts for st in strips))
     h = kerf / 2
     nominal = [LayerCut(lc.layer, tuple(snap(p) for p in lc.pieces), lc.names, lc.lines,
                         tuple(snap(p) for p in lc.liner)) for lc in nominal]

@@ -53,6 +53,11 @@ def check_features(kerf_mm: float, *, comb, gaps, pet=None, has_cuts: bool = Fal
 
     ``gaps`` maps (crease label, layer name) to the gap in mm.
     """
+    if comb.tooth_pitch_mm <= comb.side_clearance_mm:
+        raise LeaffabError(
+            f"[fabrication.comb] tooth_pitch_mm {comb.tooth_pitch_mm:g}: must be larger than side_clearance_mm "
+            f"{comb.side_clearance_mm:g}, or no tooth is left between the clearances"
+        )
     if kerf_mm <= 0:
         return
     if comb.side_clearance_mm < kerf_mm:

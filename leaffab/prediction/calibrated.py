@@ -93,7 +93,14 @@ def design_calibration(design: Design):
     """The full calibration result for the design's own ``[calibration]`` section, or None."""
     if design.calibration is None:
         return None
-    return calibrate_with_fixture(design.calibration.data, design.calibration)
+    data = Path(design.calibration.data)
+    if not data.is_file():
+        # Name the design and its key: a copied template's relative path breaks here, and the data
+        # file's name alone does not tell the user which file to edit.
+        what = "is a folder" if data.is_dir() else "does not exist"
+        raise LeaffabError(f"{design.source or design.name}: [calibration] data: {data} {what} (a relative path is "
+                           "taken from the design file's folder)")
+    return calibrate_with_fixture(data, design.calibration)
 
 
 def apply_calibration(design: Design, cal: CalibrationValues, *, kappa_per_width: float | None = None,
