@@ -7,7 +7,8 @@ from pathlib import Path
 from leaffab.commands import common
 
 HELP = ("build everything for a design into one folder (crease pattern FOLD and SVG, per-layer cut files, "
-        "manifest.json, assembly.md)")
+        "manifest.json, assembly.md, calibration from the design's [calibration] data, prediction.json and "
+        "the HTML report)")
 
 
 def register(sub) -> None:
