@@ -141,3 +141,28 @@ def test_degenerate_crease_lengths_name_the_key(run_cli, tmp_path, lengths, key)
     d = tmp_path / "d.toml"
     d.write_text(f"[pattern]\nn_cell = 5\n{lengths}\n")
     _assert_refused(run_cli, ["landscape", d], tmp_path, mentions=f"[pattern] {key}")
+
+
+def test_xi_map_summary_counts_symmetric_gaps_as_equal_not_by_rounding_noise(run_cli, write_design):
+    # Boundary springs only: E depends on rho_B = -2|psi| alone, so dE_g = dE_r exactly wherever
+    # both minima lie inside their branches (rest_boundary -30, -60, -90 deg), and xi > 0 only where
+    # the closed minimum sits at the closed branch end, rho_B = -108 deg for n = 5 (-120, -150, -180).
+    d = write_design("""
+        [pattern]
+        n_cell = 5
+        L1_mm = 70.0
+        L2_mm = 30.0
+        [creases.main]
+        kappa = 0.0
+        rest_angle_deg = 0.0
+        [creases.sub]
+        kappa = 0.0
+        [creases.boundary]
+        kappa = 1.0
+        rest_angle_deg = -70.0
+        [pet]
+        creases = []
+    """)
+    code, out, err = run_cli("xi-map", d, "--step", "30")
+    assert code == 0, err
+    assert "(xi > 0) at 21, dE_g < dE_r at 0, equal at 21" in out, out

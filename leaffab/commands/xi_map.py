@@ -4,6 +4,9 @@ from __future__ import annotations
 
 from leaffab.commands import common
 
+XI_TIE = 1e-9
+"""|xi| below this is a tie (dE_g = dE_r to rounding) in the summary."""
+
 HELP = "energy gaps and xi over rest_main in [0, 180] deg x rest_boundary in [-180, 0] deg"
 
 
@@ -26,6 +29,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    import numpy as np
+
     from leaffab import atomic
     from leaffab.energy.landscape import landscape, xi_csv, xi_map
 
@@ -57,9 +62,11 @@ def run(args) -> int:
     print(f"{design.name}: {len(m.rest_main_deg)} x {len(m.rest_boundary_deg)} rest-angle pairs "
           f"(step {args.step:g} deg), bistable at {int(bi.sum())} of {n}")
     if bi.any():
-        xi = m.xi[bi]
+        # xi of a symmetric landscape is 0 up to rounding (1e-16); counting its sign would split
+        # the equal-gap pairs at random between the two classes.
+        xi = np.where(np.abs(m.xi[bi]) < XI_TIE, 0.0, m.xi[bi])
         print(f"  xi from {xi.min():.4f} to {xi.max():.4f}; dE_g > dE_r (xi > 0) at {int((xi > 0).sum())}, "
-              f"dE_g < dE_r at {int((xi < 0).sum())}")
+              f"dE_g < dE_r at {int((xi < 0).sum())}, equal at {int((xi == 0).sum())}")
         g = m.delta_E_g_J[bi] * 1000
         r = m.delta_E_r_J[bi] * 1000
         print(f"  dE_g from {g.min():.4f} to {g.max():.4f} mJ; dE_r from {r.min():.4f} to {r.max():.4f} mJ")
