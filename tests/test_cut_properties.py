@@ -6,7 +6,7 @@ import json
 import math
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from shapely import STRtree
 from shapely.geometry import LineString
@@ -26,6 +26,7 @@ from leaffab.pattern.geometry import leaf_out_pattern
     kerf=st.integers(0, 15).map(lambda k: k / 100),
     pet_gap=st.floats(2.0, 15.0),
 )
+@example(n=7, L1=50.0, L2=36.0, kerf=0.06, pet_gap=2.0)  # 0.4999990 mm: the file's 1 nm rounding, not a bug
 def test_written_pieces_are_valid_disjoint_and_pet_matches_the_manifest(tmp_path, n, L1, L2, kerf, pet_gap):
     design = design_from_dict({
         "design": {"name": "prop"},
@@ -63,7 +64,9 @@ def test_written_pieces_are_valid_disjoint_and_pet_matches_the_manifest(tmp_path
             # PET never crosses (nor comes within clearance of) a crease other than its own
             for _r, ln in creases:
                 if ln is not own:
-                    assert nominal.distance(ln) >= design.pet.clearance_mm - 1e-6
+                    # The DXF rounds every coordinate to 1 nm and the kerf is undone by a second
+                    # offset, so the distance read back may fall short by a few nm.
+                    assert nominal.distance(ln) >= design.pet.clearance_mm - 5e-6
             covered = nominal.intersection(own).length
             mine = [c for c in cuts if c.distance(own) < 1e-6]
             w_eff = covered - sum(c.length + kerf for c in mine)
