@@ -4,6 +4,9 @@ from __future__ import annotations
 
 from leaffab.commands import common
 
+XI_TIE = 1e-9
+"""|xi| below this is a tie (dE_g = dE_r to rounding) in the summary."""
+
 HELP = "energy gaps and xi over rest_main in [0, 180] deg x rest_boundary in [-180, 0] deg"
 
 
@@ -15,7 +18,7 @@ def register(sub) -> None:
     )
     common.add_design_argument(p)
     p.add_argument("--step", type=float, default=1.0, metavar="DEG",
-                   help="grid step of both rest angles, deg in (0, 180] (default 1: 181 x 181 points)")
+                   help="grid step of both rest angles, deg in [0.1, 180] (default 1: 181 x 181 points)")
     p.add_argument("--csv", metavar="FILE", help="write rest_main_deg,rest_boundary_deg,delta_E_g_J,"
                    "delta_E_r_J,xi, one row per grid point (J; empty where not bistable)")
     p.add_argument("--plot", metavar="FILE", help="write the xi surface with its xi = 0 contour (rest "
@@ -26,6 +29,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    import numpy as np
+
     from leaffab import atomic
     from leaffab.energy.landscape import landscape, xi_csv, xi_map
 
@@ -39,24 +44,29 @@ def run(args) -> int:
     design = common.load(args)
     m = xi_map(design, step_deg=args.step)
     protect = common.inputs(args)
+    outputs = []
     if args.csv:
-        atomic.write_text(args.csv, xi_csv(m), protect=protect)
+        outputs.append((args.csv, xi_csv(m).encode()))
     if args.plot or args.plot_family:
         from leaffab.plots import landscape as pl
 
         if args.plot:
-            pl.save(pl.xi_figure(m, title=f"{design.name}: energy ratio $\\xi$"), args.plot, protect=protect)
+            fig = pl.xi_figure(m, title=f"{design.name}: energy ratio $\\xi$")
+            outputs.append((args.plot, pl.render(fig, args.plot)))
         if args.plot_family:
             curves = [(r, landscape(design, rest_main_deg=r, rest_boundary_deg=-r)) for r in range(0, 181, 20)]
-            pl.save(pl.family_figure(curves), args.plot_family, protect=protect, option="--plot-family")
+            outputs.append((args.plot_family, pl.render(pl.family_figure(curves), args.plot_family, "--plot-family")))
+    atomic.write_many(outputs, protect=protect)
     bi = m.bistable
     n = m.xi.size
     print(f"{design.name}: {len(m.rest_main_deg)} x {len(m.rest_boundary_deg)} rest-angle pairs "
           f"(step {args.step:g} deg), bistable at {int(bi.sum())} of {n}")
     if bi.any():
-        xi = m.xi[bi]
+        # xi of a symmetric landscape is 0 up to rounding (1e-16); counting its sign would split
+        # the equal-gap pairs at random between the two classes.
+        xi = np.where(np.abs(m.xi[bi]) < XI_TIE, 0.0, m.xi[bi])
         print(f"  xi from {xi.min():.4f} to {xi.max():.4f}; dE_g > dE_r (xi > 0) at {int((xi > 0).sum())}, "
-              f"dE_g < dE_r at {int((xi < 0).sum())}")
+              f"dE_g < dE_r at {int((xi < 0).sum())}, equal at {int((xi == 0).sum())}")
         g = m.delta_E_g_J[bi] * 1000
         r = m.delta_E_r_J[bi] * 1000
         print(f"  dE_g from {g.min():.4f} to {g.max():.4f} mJ; dE_r from {r.min():.4f} to {r.max():.4f} mJ")
