@@ -2,7 +2,8 @@
 
 ``pattern.fold`` / ``pattern.svg`` (crease pattern), ``<layer>.dxf`` / ``<layer>.svg`` for every
 layer with ``manifest.json`` and ``assembly.md`` (cut files), ``calibration.json`` /
-``calibration.svg`` (when the design has a ``[calibration]`` section), ``prediction.json``, and
+``calibration.svg`` (when the design has a ``[calibration]`` section), ``prediction.json`` (when the
+design is bistable, so that a drop can trigger it), and
 ``report.html`` with its sidecar ``report.json``.
 
 All outputs are rendered in memory first and then written, each atomically, so an error in any
@@ -65,11 +66,9 @@ def build_outputs(design: Design, *, progress=lambda message: None) -> tuple[dic
     try:
         outputs["prediction.json"] = _json(predict(design, values).to_json_dict())
     except NotBistableError as exc:
-        notes.append(f"no prediction: {exc}")
-        return outputs, notes
+        notes.append(f"no prediction.json: {exc}")
     progress("report")
-    rep = make_report(design, calibration=values, calibration_result=result, fabrication=fab,
-                      progress=lambda m: progress(m))
+    rep = make_report(design, calibration=values, calibration_result=result, fabrication=fab, progress=progress)
     outputs["report.html"] = rep.html.encode()
     outputs["report.json"] = _json(rep.data)
     return outputs, notes

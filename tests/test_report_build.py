@@ -140,3 +140,19 @@ def test_build_shows_progress_on_a_terminal_only(tmp_path):
     assert r.returncode == 0
     text = b"".join(chunks).decode()
     assert "leaffab: cut files" in text and "leaffab: report" in text
+
+
+def test_monostable_design_still_gets_a_report_that_says_why_there_is_no_threshold(tmp_path, run_cli):
+    design = tmp_path / "flat.toml"
+    design.write_text("[pattern]\nn_cell = 5\nL1_mm = 70.0\nL2_mm = 30.0\n"
+                      "[creases.main]\nkappa = 1.0\nrest_angle_deg = 0.0\n[creases.sub]\nkappa = 1.0\n"
+                      "[creases.boundary]\nkappa = 1.0\nrest_angle_deg = 0.0\n[pet]\ncreases = []\n")
+    code, _, err = run_cli("build", design, "-o", tmp_path / "out")
+    assert code == 0, err
+    assert "no prediction.json" in err and "not bistable" in err
+    names = {p.name for p in (tmp_path / "out").iterdir()}
+    assert "report.html" in names and "prediction.json" not in names
+    html = (tmp_path / "out" / "report.html").read_text()
+    assert "No drop triggers this design" in html and ">Drop threshold</h2>" not in html
+    side = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert side["prediction"] is None and side["landscape"]["stable_states"] == 1

@@ -52,6 +52,192 @@ def _mJ(e_J: float | None) -> str:
     return "—" if e_J is None else f"{e_J * 1000:.3f} mJ"
 
 
+def _headline(pred, drops, calibration, not_bistable) -> tuple[str, dict | None]:
+    from leaffab.prediction.drops import agreement
+
+    if pred is None:
+        return (f"No drop triggers this design's grasp: {H.esc(not_bistable)}", None)
+    lo, hi = pred.threshold_height_interval_m
+    text = (f"A <strong>{pred.ball_mass_g:g} g</strong> ball dropped from at least "
+            f"<strong>h* = {_mm(pred.threshold_height_m)}</strong> triggers the grasp "
+            f"(95 % interval {_mm(lo)} to {_mm(hi)}"
+            + ("" if calibration is not None else "; no calibration uncertainty: the design's own values")
+            + f"). Barrier to trigger dE_g = {_mJ(pred.delta_E_g_J)}, to release dE_r = {_mJ(pred.delta_E_r_J)}, "
+            f"xi = {pred.xi:+.3f}.")
+    if not drops:
+        return text, None
+    agree, total = agreement(drops, pred.threshold_height_m)
+    return text + f" {agree} of {total} drop trials agree with the prediction.", {"agree": agree, "trials": total}
+
+
+def _design_section(design, used) -> H.Section:
+    p = design.pattern
+    rows = [["cells n", p.n_cell], ["L1 (inner main crease)", f"{p.L1_mm:g} mm"], ["L2 (sub, boundary)", f"{p.L2_mm:g} mm"],
+            ["outer main crease", f"{p.outer_length_mm:g} mm"], ["central angle alpha", f"{math.degrees(p.alpha_rad):.3f} deg"]]
+    for c in ("main", "sub", "boundary"):
+        cs = used.creases[c]
+        k = f"{cs.kappa:g} N*mm/rad" if cs.kappa is not None else f"{cs.kappa_per_width:.4g} N*mm/rad/mm"
+        rest = "Miura vertex" if cs.rest_angle_deg is None else f"{cs.rest_angle_deg:.2f} deg"
+        rows.append([f"[creases.{c}]", f"{k}, rest {rest}"])
+    pet = design.pet
+    rows.append(["PET creases", ", ".join(pet.creases) or "none"])
+    rows.append(["PET cuts", f"{pet.cut_length_mm:g} mm cuts, {pet.gap_mm:g} mm gaps, clearance {pet.clearance_mm:g} mm"])
+    rows.append(["ball", f"{design.ball.mass_g:g} g, radius {design.ball.radius_mm:g} mm"])
+    body = (f"<p>{H.esc(design.description)}</p>" if design.description else "") + H.table(["parameter", "value"], rows)
+    body += f"<details><summary>Full design file as used</summary><pre>{H.esc(dump_design(used))}</pre></details>"
+    return H.Section("design", "Design", body)
+
+
+def _pattern_section(design) -> H.Section:
+    from leaffab.pattern import pattern_for
+    from leaffab.pattern.plot import crease_pattern_figure
+    from leaffab.plots.output import figure_bytes
+
+    fig = crease_pattern_figure(pattern_for(design), title=f"{design.name}: crease pattern")
+    return H.Section("pattern", "Crease pattern", H.figure(
+        figure_bytes(fig), "Flat crease pattern (mm): valley creases blue, mountain red, boundary creases dashed; "
+        "cells numbered counter-clockwise from +x."))
+
+
+def _layers_section(fab, manifest) -> H.Section:
+    from leaffab.fabrication.layout import layer_drawing
+    from leaffab.writers.svg import render_svg
+
+    previews = []
+    for lc, layer in zip(fab.nominal, manifest["layers"]):
+        svg = render_svg(layer_drawing(fab, lc, label=layer["name"]), stroke_mm=0.35)
+        previews.append(H.figure(svg, f"{layer['name']}: {layer['material']}, {layer['thickness_mm']:g} mm, "
+                                 f"{layer['role']}, {layer['pieces']} piece(s)"))
+    body = ("<p>Designed (uncompensated) geometry of every layer, bottom to top; the cut files carry the kerf "
+            f"compensation ({fab.kerf_mm:g} mm kerf). Red: cut, blue: frame and registration, black: engrave, "
+            "green: liner.</p>")
+    body += f'<div class="layers">{"".join(previews)}</div>'
+    body += H.table(["layer", "material", "thickness", "role", "pieces", "files"],
+                    [[l["name"], l["material"], f"{l['thickness_mm']:g} mm", l["role"], l["pieces"], ", ".join(l["files"])]
+                     for l in manifest["layers"]])
+    if manifest.get("pet_creases"):
+        body += "<h3>PET creases</h3>" + H.table(
+            ["crease", "covered length", "cuts", "effective width"],
+            [[c["crease"], f"{c['covered_length_mm']:.3f} mm", c["cuts"], f"{c['w_eff_mm']:.3f} mm"] for c in manifest["pet_creases"]])
+    return H.Section("layers", "Laser-cut layers", body)
+
+
+def _calibration_section(calibration, calibration_result) -> tuple[H.Section, dict | None]:
+    if calibration_result is not None:
+        from leaffab.calibration.plot import calibration_figure
+
+        cal = calibration_result.to_json_dict()
+        body = H.table(["quantity", "value"], [
+            ["kappa per width", f"{cal['kappa_per_width']['value']:.4f} ± {cal['kappa_per_width']['stderr']:.4f} N*mm/rad/mm"],
+            ["rest angle", f"{cal['rest_angle']['value']:.2f} ± {cal['rest_angle']['stderr']:.2f} deg"],
+            ["stiffness k", f"{cal['stiffness_Nmm_per_rad']:.4g} N*mm/rad over {cal['sample_width_mm']:g} mm"],
+            ["cycle used", f"{cal['cycle_used']} of {cal['cycles_found']}"],
+            ["points fitted, R^2", f"{cal['points_fitted']}, {cal['r_squared']:.5f}"],
+            ["source", f"{cal['source']['file']} (sha256 {cal['source']['sha256'][:16]}…)"],
+        ])
+        if cal["warnings"]:
+            body += "<ul>" + "".join(f"<li>{H.esc(w)}</li>" for w in cal["warnings"]) + "</ul>"
+        body += H.figure(calibration_figure(calibration_result, fmt="svg"),
+                         "Moment against fold angle for every cycle (older cycles fainter), the last loading branch "
+                         "and its fitted spring; right: stiffness and rest angle per cycle.")
+        return H.Section("calibration", "Crease calibration", body), cal
+    if calibration is not None:
+        body = H.table(["quantity", "value"], [
+            ["kappa per width", f"{calibration.kappa_per_width:.4f} ± {calibration.kappa_per_width_stderr:.4f} N*mm/rad/mm"],
+            ["rest angle", f"{calibration.rest_angle_deg:.2f} ± {calibration.rest_angle_stderr_deg:.2f} deg"],
+            ["source", calibration.source]])
+        return H.Section("calibration", "Crease calibration", body), calibration.to_json_dict()
+    body = "<p>No calibration: the PET creases use the design's own stiffness and rest angle.</p>"
+    return H.Section("calibration", "Crease calibration", body), None
+
+
+def _landscape_section(design, used) -> tuple[H.Section, dict]:
+    from leaffab.energy.landscape import landscape
+    from leaffab.plots.landscape import landscape_figure
+    from leaffab.plots.output import figure_bytes
+
+    ls = landscape(used)
+    states = [[m.phase, f"{m.psi_deg:.3f} deg", _mJ(m.energy_J), "yes" if m.at_branch_end else ""] for m in ls.minima]
+    if ls.peak is not None:
+        states.append(["peak (barrier)", f"{ls.peak.psi_deg:.3f} deg", _mJ(ls.peak.energy_J), ""])
+    body = H.figure(figure_bytes(landscape_figure(ls, title=f"{design.name}: energy along the uniform path")),
+                    "Crease energy along the uniform grasping path (psi < 0 open, 0 flat, psi > 0 closed).")
+    body += H.table(["state", "psi", "energy", "at branch end"], states)
+    body += H.table(["quantity", "value"], [["dE_g (trigger)", _mJ(ls.delta_E_g_J)], ["dE_r (release)", _mJ(ls.delta_E_r_J)],
+                                            ["xi", "—" if ls.xi is None else f"{ls.xi:+.4f}"], ["stable states", ls.stable_states]])
+    return H.Section("landscape", "Energy landscape", body), {k: v for k, v in ls.as_json().items() if k != "path"}
+
+
+def _threshold_section(design, pred, calibration, drops, progress) -> tuple[H.Section, dict | None]:
+    import numpy as np
+
+    from leaffab.prediction.design_pet import design_pet_values
+    from leaffab.prediction.egap import egap_map
+    from leaffab.report.figures import egap_figure
+
+    lo, hi = pred.threshold_height_interval_m
+    body = H.table(["quantity", "value"], [
+        ["threshold drop height h*", _mm(pred.threshold_height_m)], ["95 % interval", f"{_mm(lo)} to {_mm(hi)}"],
+        ["ball mass", f"{pred.ball_mass_g:g} g"],
+        ["PET effective widths", ", ".join(f"{w:.3f} mm" for w in pred.pet_w_eff_mm) or "none"]])
+    body += ("<p>h* = dE_g / (m g), g = 9.80665 m/s²: the ball reaches the plate level exactly when the leaf passes "
+             "the flat state, so all of m g h is available at the barrier (DESIGN-NOTES section 6). The interval "
+             "propagates the calibration's standard errors.</p>")
+    if not design.pet.creases:
+        return H.Section("threshold", "Drop threshold", body), None
+    progress("report: E_Gap map")
+    cal_for_map = calibration if calibration is not None else design_pet_values(design)
+    top = max(0.8, 1.5 * pred.threshold_height_m, *(d.height_mm / 1000 * 1.1 for d in drops))
+    m = egap_map(design, calibration, height_m=np.linspace(0.0, top, 121))
+    body += H.figure(egap_figure(m, design_rest_deg=cal_for_map.rest_angle_deg,
+                                 design_threshold_m=pred.threshold_height_m, drops=drops),
+                     "E_Gap over drop height and PET rest angle (paper Fig 4c); the dashed line E_Gap = 0 is the "
+                     "trigger threshold. Drop trials: cross no trigger, circle grasp, triangle triggered but not held.")
+    egap = {"rest_angle_deg": m.rest_angle_deg.tolist(),
+            "threshold_height_m": [None if not math.isfinite(x) else x for x in m.threshold_height_m]}
+    return H.Section("threshold", "Drop threshold", body), egap
+
+
+def _tuning_section(design, calibration) -> tuple[H.Section, list]:
+    from leaffab.prediction.tuning import gap_options
+    from leaffab.report.figures import tuning_figure
+
+    options = gap_options(design, calibration)
+
+    def rng(o):
+        return [o.gap_range_mm[0], o.gap_range_mm[1] if math.isfinite(o.gap_range_mm[1]) else None]
+
+    data = [{"gap_mm": o.gap_mm, "gap_range_mm": rng(o), "cuts": list(o.cuts), "threshold_height_m": o.threshold_height_m}
+            for o in options]
+    current = [o.gap_range_mm[0] < design.pet.gap_mm <= o.gap_range_mm[1] for o in options]
+    body = ("<p>The cut count per strip is a whole number, so the reachable trigger heights are discrete: each row "
+            "is one cut count and the range of gaps that gives it. The highlighted row is this design. "
+            "<code>leaffab tune DESIGN --target-height M</code> picks the row nearest a target.</p>")
+    body += H.figure(tuning_figure(options, current_gap_mm=design.pet.gap_mm, cut_length_mm=design.pet.cut_length_mm),
+                     "Trigger height against the PET gap between cuts.")
+    body += H.table(["gap", "gives the same cuts for gaps in", "cuts per PET crease", "h*"],
+                    [[f"{o.gap_mm:g} mm", f"({o.gap_range_mm[0]:.3f}, " + (f"{o.gap_range_mm[1]:.3f}] mm" if math.isfinite(o.gap_range_mm[1]) else "∞)"),
+                      ", ".join(map(str, sorted(set(o.cuts)))), _mm(o.threshold_height_m)] for o in options],
+                    classes=["current" if c else "" for c in current])
+    return H.Section("tuning", "PET gap tuning", body), data
+
+
+def _provenance_section(design, calibration, calibration_result, drops_path, versions_: dict) -> tuple[H.Section, list]:
+    inputs = []
+    if design.source is not None:
+        inputs.append({"role": "design", "file": str(design.source), "sha256": _sha256(design.source)})
+    if calibration_result is not None:
+        src = calibration_result.to_json_dict()["source"]
+        inputs.append({"role": "calibration data", "file": src["file"], "sha256": src["sha256"]})
+    elif calibration is not None:
+        inputs.append({"role": "calibration", "file": calibration.source, "sha256": None})
+    if drops_path:
+        inputs.append({"role": "drop tests", "file": str(drops_path), "sha256": _sha256(drops_path)})
+    body = H.table(["input", "file", "sha256"], [[i["role"], i["file"], i["sha256"] or "—"] for i in inputs])
+    body += H.table(["software", "version"], [[k, v or "not installed"] for k, v in versions_.items()])
+    return H.Section("provenance", "Versions and inputs", body), inputs
+
+
 def make_report(design: Design, *, calibration=None, calibration_result=None, drops=(), drops_path=None,
                 fabrication=None, progress=lambda msg: None) -> ReportResult:
     """Build the report for ``design``.
@@ -69,192 +255,56 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
     fabrication
         A :class:`~leaffab.fabrication.cutset.Fabrication` for the layer previews and assembly; built
         here when None.
+
+    A design that is not bistable has no threshold: the report says so and leaves out the
+    threshold, E_Gap and tuning sections.
     """
-    from leaffab.energy.landscape import landscape
     from leaffab.fabrication.assembly import assembly_markdown
     from leaffab.fabrication.cutset import fabricate
     from leaffab.fabrication.manifest import manifest_dict
-    from leaffab.pattern import pattern_for
-    from leaffab.pattern.plot import crease_pattern_figure
-    from leaffab.plots.landscape import landscape_figure
-    from leaffab.plots.output import figure_bytes
     from leaffab.prediction.calibrated import apply_calibration
-    from leaffab.prediction.drops import agreement
-    from leaffab.prediction.threshold import predict
-    from leaffab.writers.svg import render_svg
+    from leaffab.prediction.threshold import NotBistableError, predict
 
-    sections: list[H.Section] = []
     data: dict = {"design": design.name, "versions": versions()}
     used = design if calibration is None else apply_calibration(design, calibration)
 
     progress("report: prediction")
-    pred = predict(design, calibration)
-    data["prediction"] = pred.to_json_dict()
-    lo, hi = pred.threshold_height_interval_m
-    headline = (f"A <strong>{pred.ball_mass_g:g} g</strong> ball dropped from at least "
-                f"<strong>h* = {_mm(pred.threshold_height_m)}</strong> triggers the grasp "
-                f"(95 % interval {_mm(lo)} to {_mm(hi)}"
-                + ("" if calibration is not None else "; no calibration uncertainty: the design's own values")
-                + f"). Barrier to trigger dE_g = {_mJ(pred.delta_E_g_J)}, to release dE_r = {_mJ(pred.delta_E_r_J)}, "
-                f"xi = {pred.xi:+.3f}.")
-    if drops:
-        agree, total = agreement(drops, pred.threshold_height_m)
-        data["drops"] = {"agree": agree, "trials": total, "file": str(drops_path) if drops_path else None}
-        headline += f" {agree} of {total} drop trials agree with the prediction."
+    try:
+        pred, not_bistable = predict(design, calibration), None
+    except NotBistableError as exc:
+        pred, not_bistable = None, str(exc)
+    data["prediction"] = None if pred is None else pred.to_json_dict()
+    headline, agreement = _headline(pred, drops, calibration, not_bistable)
+    if agreement is not None:
+        data["drops"] = {**agreement, "file": str(drops_path) if drops_path else None}
 
-    p = design.pattern
-    pattern = pattern_for(design)
-    rows = [["cells n", p.n_cell], ["L1 (inner main crease)", f"{p.L1_mm:g} mm"], ["L2 (sub, boundary)", f"{p.L2_mm:g} mm"],
-            ["outer main crease", f"{p.outer_length_mm:g} mm"], ["central angle alpha", f"{math.degrees(p.alpha_rad):.3f} deg"]]
-    for c in ("main", "sub", "boundary"):
-        cs = used.creases[c]
-        k = f"{cs.kappa:g} N*mm/rad" if cs.kappa is not None else f"{cs.kappa_per_width:.4g} N*mm/rad/mm"
-        rest = "Miura vertex" if cs.rest_angle_deg is None else f"{cs.rest_angle_deg:.2f} deg"
-        rows.append([f"[creases.{c}]", f"{k}, rest {rest}"])
-    pet = design.pet
-    rows.append(["PET creases", ", ".join(pet.creases) or "none"])
-    rows.append(["PET cuts", f"{pet.cut_length_mm:g} mm cuts, {pet.gap_mm:g} mm gaps, clearance {pet.clearance_mm:g} mm"])
-    rows.append(["ball", f"{design.ball.mass_g:g} g, radius {design.ball.radius_mm:g} mm"])
-    body = H.table(["parameter", "value"], rows)
-    body += f"<details><summary>Full design file as used</summary><pre>{H.esc(dump_design(used))}</pre></details>"
-    sections.append(H.Section("design", "Design", (f"<p>{H.esc(design.description)}</p>" if design.description else "") + body))
-
+    sections = [_design_section(design, used)]
     progress("report: crease pattern")
-    fig = crease_pattern_figure(pattern, title=f"{design.name}: crease pattern")
-    sections.append(H.Section("pattern", "Crease pattern", H.figure(
-        figure_bytes(fig), "Flat crease pattern (mm): valley creases blue, mountain red, boundary creases dashed; "
-        "cells numbered counter-clockwise from +x.")))
-
+    sections.append(_pattern_section(design))
     progress("report: layers")
     fab = fabrication if fabrication is not None else fabricate(design)
-    manifest = manifest_dict(fab)
-    data["manifest"] = manifest
-    previews = []
-    for lc, layer in zip(fab.nominal, manifest["layers"]):
-        from leaffab.fabrication.layout import layer_drawing
-
-        svg = render_svg(layer_drawing(fab, lc, label=layer["name"]), stroke_mm=0.35)
-        previews.append(H.figure(svg, f"{layer['name']}: {layer['material']}, {layer['thickness_mm']:g} mm, "
-                                 f"{layer['role']}, {layer['pieces']} piece(s)"))
-    body = ("<p>Designed (uncompensated) geometry of every layer, bottom to top; the cut files carry the kerf "
-            f"compensation ({fab.kerf_mm:g} mm kerf). Red: cut, blue: frame and registration, black: engrave, "
-            "green: liner.</p>")
-    body += f'<div class="layers">{"".join(previews)}</div>'
-    body += H.table(["layer", "material", "thickness", "role", "pieces", "files"],
-                    [[l["name"], l["material"], f"{l['thickness_mm']:g} mm", l["role"], l["pieces"], ", ".join(l["files"])]
-                     for l in manifest["layers"]])
-    if manifest.get("pet_creases"):
-        body += "<h3>PET creases</h3>" + H.table(
-            ["crease", "covered length", "cuts", "effective width"],
-            [[c["crease"], f"{c['covered_length_mm']:.3f} mm", c["cuts"], f"{c['w_eff_mm']:.3f} mm"] for c in manifest["pet_creases"]])
-    sections.append(H.Section("layers", "Laser-cut layers", body))
-
+    data["manifest"] = manifest_dict(fab)
+    sections.append(_layers_section(fab, data["manifest"]))
     progress("report: calibration")
-    if calibration_result is not None:
-        from leaffab.calibration.plot import calibration_figure
-
-        cal = calibration_result.to_json_dict()
-        data["calibration"] = cal
-        body = H.table(["quantity", "value"], [
-            ["kappa per width", f"{cal['kappa_per_width']['value']:.4f} ± {cal['kappa_per_width']['stderr']:.4f} N*mm/rad/mm"],
-            ["rest angle", f"{cal['rest_angle']['value']:.2f} ± {cal['rest_angle']['stderr']:.2f} deg"],
-            ["stiffness k", f"{cal['stiffness_Nmm_per_rad']:.4g} N*mm/rad over {cal['sample_width_mm']:g} mm"],
-            ["cycle used", f"{cal['cycle_used']} of {cal['cycles_found']}"],
-            ["points fitted, R^2", f"{cal['points_fitted']}, {cal['r_squared']:.5f}"],
-            ["source", f"{cal['source']['file']} (sha256 {cal['source']['sha256'][:16]}…)"],
-        ])
-        if cal["warnings"]:
-            body += "<ul>" + "".join(f"<li>{H.esc(w)}</li>" for w in cal["warnings"]) + "</ul>"
-        body += H.figure(calibration_figure(calibration_result, fmt="svg"),
-                         "Moment against fold angle for every cycle (older cycles fainter), the last loading branch "
-                         "and its fitted spring; right: stiffness and rest angle per cycle.")
-    elif calibration is not None:
-        data["calibration"] = calibration.to_json_dict()
-        body = H.table(["quantity", "value"], [
-            ["kappa per width", f"{calibration.kappa_per_width:.4f} ± {calibration.kappa_per_width_stderr:.4f} N*mm/rad/mm"],
-            ["rest angle", f"{calibration.rest_angle_deg:.2f} ± {calibration.rest_angle_stderr_deg:.2f} deg"],
-            ["source", calibration.source]])
-    else:
-        data["calibration"] = None
-        body = "<p>No calibration: the PET creases use the design's own stiffness and rest angle.</p>"
-    sections.append(H.Section("calibration", "Crease calibration", body))
-
+    section, data["calibration"] = _calibration_section(calibration, calibration_result)
+    sections.append(section)
     progress("report: energy landscape")
-    ls = landscape(used)
-    data["landscape"] = {k: v for k, v in ls.as_json().items() if k != "path"}
-    states = [[m.phase, f"{m.psi_deg:.3f} deg", _mJ(m.energy_J), "yes" if m.at_branch_end else ""] for m in ls.minima]
-    if ls.peak is not None:
-        states.append(["peak (barrier)", f"{ls.peak.psi_deg:.3f} deg", _mJ(ls.peak.energy_J), ""])
-    body = H.figure(figure_bytes(landscape_figure(ls, title=f"{design.name}: energy along the uniform path")),
-                    "Crease energy along the uniform grasping path (psi < 0 open, 0 flat, psi > 0 closed).")
-    body += H.table(["state", "psi", "energy", "at branch end"], states)
-    body += H.table(["quantity", "value"], [["dE_g (trigger)", _mJ(ls.delta_E_g_J)], ["dE_r (release)", _mJ(ls.delta_E_r_J)],
-                                            ["xi", "—" if ls.xi is None else f"{ls.xi:+.4f}"], ["stable states", ls.stable_states]])
-    sections.append(H.Section("landscape", "Energy landscape", body))
-
-    threshold_rows = [["threshold drop height h*", _mm(pred.threshold_height_m)],
-                      ["95 % interval", f"{_mm(lo)} to {_mm(hi)}"], ["ball mass", f"{pred.ball_mass_g:g} g"],
-                      ["PET effective widths", ", ".join(f"{w:.3f} mm" for w in pred.pet_w_eff_mm) or "none"]]
-    body = H.table(["quantity", "value"], threshold_rows)
-    body += ("<p>h* = dE_g / (m g), g = 9.80665 m/s²: the ball reaches the plate level exactly when the leaf passes "
-             "the flat state, so all of m g h is available at the barrier (DESIGN-NOTES section 6). The interval "
-             "propagates the calibration's standard errors.</p>")
-    if design.pet.creases:
-        progress("report: E_Gap map")
-        from leaffab.prediction.design_pet import design_pet_values
-        from leaffab.prediction.egap import egap_map
-        from leaffab.report.figures import egap_figure
-
-        cal_for_map = calibration if calibration is not None else design_pet_values(design)
-        top = max(0.8, 1.5 * pred.threshold_height_m, *(d.height_mm / 1000 * 1.1 for d in drops))
-        import numpy as np
-
-        m = egap_map(design, calibration, height_m=np.linspace(0.0, top, 121))
-        body += H.figure(egap_figure(m, design_rest_deg=cal_for_map.rest_angle_deg,
-                                     design_threshold_m=pred.threshold_height_m, drops=drops),
-                         "E_Gap over drop height and PET rest angle (paper Fig 4c); the dashed line E_Gap = 0 is the "
-                         "trigger threshold. Drop trials: cross no trigger, circle grasp, triangle triggered but not held.")
-        data["egap"] = {"rest_angle_deg": m.rest_angle_deg.tolist(),
-                        "threshold_height_m": [None if not math.isfinite(x) else x for x in m.threshold_height_m]}
-    sections.append(H.Section("threshold", "Drop threshold", body))
-
-    if design.pet.creases and design.pet.cut_length_mm > 0:
-        progress("report: tuning")
-        from leaffab.prediction.tuning import gap_options
-        from leaffab.report.figures import tuning_figure
-
-        options = gap_options(design, calibration)
-        data["tuning"] = [{"gap_mm": o.gap_mm, "gap_range_mm": [o.gap_range_mm[0], o.gap_range_mm[1] if math.isfinite(o.gap_range_mm[1]) else None],
-                           "cuts": list(o.cuts), "threshold_height_m": o.threshold_height_m} for o in options]
-        current = [o.gap_range_mm[0] < design.pet.gap_mm <= o.gap_range_mm[1] for o in options]
-        body = ("<p>The cut count per strip is a whole number, so the reachable trigger heights are discrete: each row "
-                "is one cut count and the range of gaps that gives it. The highlighted row is this design. "
-                "<code>leaffab tune DESIGN --target-height M</code> picks the row nearest a target.</p>")
-        body += H.figure(tuning_figure(options, current_gap_mm=design.pet.gap_mm, cut_length_mm=design.pet.cut_length_mm),
-                         "Trigger height against the PET gap between cuts.")
-        body += H.table(["gap", "gives the same cuts for gaps in", "cuts per PET crease", "h*"],
-                        [[f"{o.gap_mm:g} mm", f"({o.gap_range_mm[0]:.3f}, " + (f"{o.gap_range_mm[1]:.3f}] mm" if math.isfinite(o.gap_range_mm[1]) else "∞)"),
-                          ", ".join(map(str, sorted(set(o.cuts)))), _mm(o.threshold_height_m)] for o in options],
-                        classes=["current" if c else "" for c in current])
-        sections.append(H.Section("tuning", "PET gap tuning", body))
-
+    section, data["landscape"] = _landscape_section(design, used)
+    sections.append(section)
+    if pred is not None:
+        section, egap = _threshold_section(design, pred, calibration, drops, progress)
+        sections.append(section)
+        if egap is not None:
+            data["egap"] = egap
+        if design.pet.creases and design.pet.cut_length_mm > 0:
+            progress("report: tuning")
+            section, data["tuning"] = _tuning_section(design, calibration)
+            sections.append(section)
     sections.append(H.Section("assembly", "Assembly", H.markdown_lite(assembly_markdown(fab))))
+    section, data["inputs"] = _provenance_section(design, calibration, calibration_result, drops_path, data["versions"])
+    sections.append(section)
 
-    inputs = []
-    if design.source is not None:
-        inputs.append({"role": "design", "file": str(design.source), "sha256": _sha256(design.source)})
-    if calibration_result is not None:
-        src = calibration_result.to_json_dict()["source"]
-        inputs.append({"role": "calibration data", "file": src["file"], "sha256": src["sha256"]})
-    elif calibration is not None:
-        inputs.append({"role": "calibration", "file": calibration.source, "sha256": None})
-    if drops_path:
-        inputs.append({"role": "drop tests", "file": str(drops_path), "sha256": _sha256(drops_path)})
-    data["inputs"] = inputs
-    body = H.table(["input", "file", "sha256"], [[i["role"], i["file"], i["sha256"] or "—"] for i in inputs])
-    body += H.table(["software", "version"], [[k, v or "not installed"] for k, v in data["versions"].items()])
-    sections.append(H.Section("provenance", "Versions and inputs", body))
-
+    p = design.pattern
     page = H.Page(title=f"leaffab report: {design.name}",
                   subtitle=f"Leaf-out origami gripper, n = {p.n_cell}, L1 = {p.L1_mm:g} mm, L2 = {p.L2_mm:g} mm; "
                            f"made by leaffab {__version__}",
