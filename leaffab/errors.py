@@ -1,5 +1,7 @@
 """The one exception type that the CLI turns into ``leaffab: error: ...`` and exit status 2."""
 
+from contextlib import contextmanager
+
 
 class LeaffabError(Exception):
     """A problem with the user's input: a design value, a data file, an option.
@@ -8,3 +10,20 @@ class LeaffabError(Exception):
     it as is. Library code raises it for anything a user can fix; programming errors stay ordinary
     exceptions.
     """
+
+
+@contextmanager
+def naming_design_file(design):
+    """Prefix the design file to a :class:`LeaffabError` raised inside, so that an error about a
+    design value (``[fabrication] kerf_mm ...``, ``crease sub A1-D1 ...``) names the file too.
+
+    Messages about a command-line option (``--kerf ...``) or already naming a file stay as they are.
+    """
+    try:
+        yield
+    except LeaffabError as exc:
+        source = getattr(design, "source", None)
+        msg = str(exc)
+        if source is None or msg.startswith(("--", str(source))):
+            raise
+        raise LeaffabError(f"{source}: {msg}") from None

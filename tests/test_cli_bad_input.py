@@ -166,3 +166,13 @@ def test_xi_map_summary_counts_symmetric_gaps_as_equal_not_by_rounding_noise(run
     code, out, err = run_cli("xi-map", d, "--step", "30")
     assert code == 0, err
     assert "(xi > 0) at 21, dE_g < dE_r at 0, equal at 21" in out, out
+
+
+def test_errors_about_design_values_found_while_cutting_name_the_design_file(tmp_path, run_cli):
+    design = tmp_path / "small-sheet.toml"
+    design.write_text("[pattern]\nn_cell = 5\nL1_mm = 70.0\nL2_mm = 30.0\n[fabrication]\nsheet_mm = [10.0, 10.0]\n")
+    code, _, err = run_cli("cut", design, "-o", tmp_path / "out")
+    assert code == 2
+    assert err.startswith(f"leaffab: error: {design}: [fabrication] sheet_mm") and err.count("\n") == 1
+    code, _, err = run_cli("cut", design, "-o", tmp_path / "out", "--kerf", "-1")
+    assert code == 2 and err.startswith("leaffab: error: --kerf")  # an option error names the option only

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from leaffab.energy.perforation import Perforation, crease_perforation
+from leaffab.errors import naming_design_file
 from leaffab.kinematics.miura import outer_angle, sub_angle
 
 CREASE_ROLES = ("main_inner", "main_outer", "sub", "boundary")
@@ -74,6 +75,11 @@ def springs_for(design, pattern=None, *, rest_main_deg: float | None = None,
     ``kappa`` gives k directly; ``kappa_per_width`` gives ``k = kappa_per_width * w_eff``, with
     w_eff from the perforation rule on creases listed in ``[pet].creases``.
     """
+    with naming_design_file(design):
+        return _springs(design, pattern, rest_main_deg, rest_boundary_deg)
+
+
+def _springs(design, pattern, rest_main_deg, rest_boundary_deg) -> CreaseSprings:
     if pattern is None:
         from leaffab.pattern import pattern_for
 

@@ -8,20 +8,30 @@ from dataclasses import dataclass
 
 from shapely.geometry import Polygon
 
-from leaffab.errors import LeaffabError
+from leaffab.errors import LeaffabError, naming_design_file
 from leaffab.fabrication.adhesive import adhesive_pieces, liner_layers, liner_strips
 from leaffab.fabrication.collision import check_crease
-from leaffab.fabrication.comb import band_half_width_mm, comb_layout, crease_cut, tooth_zone
+from leaffab.fabrication.comb import (
+    band_half_width_mm,
+    comb_layout,
+    crease_cut,
+    tooth_zone,
+)
 from leaffab.fabrication.frames import crease_frames
 from leaffab.fabrication.gaps import layer_gap
 from leaffab.fabrication.hinge import hinge_pieces
-from leaffab.fabrication.kerf import check_features, check_pieces, offset_polygon, shorten_line, snap
+from leaffab.fabrication.kerf import (
+    check_features,
+    check_pieces,
+    offset_polygon,
+    shorten_line,
+    snap,
+)
 from leaffab.fabrication.marks import check_sheet, marks_for
 from leaffab.fabrication.motion import fold_ranges
 from leaffab.fabrication.panels import panel_pieces
 from leaffab.fabrication.stack import layer_stack
 from leaffab.fabrication.stiffener import check_bond, pet_strips
-
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,10 +74,15 @@ def _label(design, layer, kerf_mm: float) -> str:
 def fabricate(design, *, kerf_mm: float | None = None) -> Fabrication:
     """Build every layer of ``design`` (DESIGN-NOTES section 8) and compensate it for the kerf.
 
-    ``kerf_mm`` overrides ``[fabrication].kerf_mm``. Raises :class:`LeaffabError` naming the crease
-    and layer where the comb cannot be collision-free, the feature the kerf would erase, or the
-    sheet size the part needs.
+    ``kerf_mm`` overrides ``[fabrication].kerf_mm``. Raises :class:`LeaffabError` naming the design
+    file and the crease and layer where the comb cannot be collision-free, the feature the kerf
+    would erase, or the sheet size the part needs.
     """
+    with naming_design_file(design):
+        return _fabricate(design, kerf_mm=kerf_mm)
+
+
+def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
     from leaffab.energy.springs import springs_for
     from leaffab.pattern import pattern_for
 
