@@ -67,9 +67,6 @@ RED = (255, 0, 0)
 BLUE = (0, 0, 255)
 BLACK = (0, 0, 0)
 GREEN = (0, 255, 0)
-MAGENTA = (255, 0, 255)
-YELLOW = (255, 255, 0)
-CYAN = (0, 255, 255)
 
 
 def fmt(x: float) -> str:
