@@ -32,6 +32,12 @@ class GapOption:
     cuts: tuple[int, ...]
     threshold_height_m: float
 
+    def to_json_dict(self) -> dict:
+        """The option as JSON; an unbounded upper end of the gap range (no cuts at all) is null."""
+        lo, hi = self.gap_range_mm
+        return {"gap_mm": self.gap_mm, "gap_range_mm": [lo, hi if math.isfinite(hi) else None],
+                "cuts": list(self.cuts), "threshold_height_m": self.threshold_height_m}
+
 
 @dataclass(frozen=True)
 class Tuning:
@@ -48,20 +54,11 @@ class Tuning:
             "threshold_height_m": self.best.threshold_height_m,
             "target_height_m": self.target_height_m,
             "nearest": [{"gap_mm": o.gap_mm, "threshold_height_m": o.threshold_height_m} for o in self.nearest],
-            "gap_range_mm": _range_json(self.best.gap_range_mm),
+            "gap_range_mm": self.best.to_json_dict()["gap_range_mm"],
             "cuts": list(self.best.cuts),
             "cut_length_mm": self.cut_length_mm,
-            "reachable": [
-                {"gap_mm": o.gap_mm, "gap_range_mm": _range_json(o.gap_range_mm), "cuts": list(o.cuts),
-                 "threshold_height_m": o.threshold_height_m}
-                for o in self.options
-            ],
+            "reachable": [o.to_json_dict() for o in self.options],
         }
-
-
-def _range_json(r: tuple[float, float]) -> list:
-    """A gap range for JSON: an unbounded upper end (no cuts at all) is null."""
-    return [r[0], r[1] if math.isfinite(r[1]) else None]
 
 
 def _cuts(design: Design) -> tuple[int, ...]:

@@ -204,11 +204,7 @@ def _tuning_section(design, calibration) -> tuple[H.Section, list]:
 
     options = gap_options(design, calibration)
 
-    def rng(o):
-        return [o.gap_range_mm[0], o.gap_range_mm[1] if math.isfinite(o.gap_range_mm[1]) else None]
-
-    data = [{"gap_mm": o.gap_mm, "gap_range_mm": rng(o), "cuts": list(o.cuts), "threshold_height_m": o.threshold_height_m}
-            for o in options]
+    data = [o.to_json_dict() for o in options]
     current = [o.gap_range_mm[0] < design.pet.gap_mm <= o.gap_range_mm[1] for o in options]
     body = ("<p>The cut count per strip is a whole number, so the reachable trigger heights are discrete: each row "
             "is one cut count and the range of gaps that gives it. The highlighted row is this design. "

@@ -80,18 +80,13 @@ def markdown_lite(text: str) -> str:
             close()
             level = min(len(m.group(1)) + 2, 6)
             out.append(f"<h{level}>{inline(m.group(2))}</h{level}>")
-        elif m := re.match(r"^\s*\d+\.\s+(.*)", line):
-            if open_list != "ol":
+        elif m := re.match(r"^\s*(?:(\d+\.)|[-*])\s+(.*)", line):
+            kind = "ol" if m.group(1) else "ul"
+            if open_list != kind:
                 close()
-                out.append("<ol>")
-                open_list = "ol"
-            out.append(f"<li>{inline(m.group(1))}</li>")
-        elif m := re.match(r"^\s*[-*]\s+(.*)", line):
-            if open_list != "ul":
-                close()
-                out.append("<ul>")
-                open_list = "ul"
-            out.append(f"<li>{inline(m.group(1))}</li>")
+                out.append(f"<{kind}>")
+                open_list = kind
+            out.append(f"<li>{inline(m.group(2))}</li>")
         elif line.strip():
             if open_list and line.startswith("   "):
                 out[-1] = out[-1][:-5] + " " + inline(line.strip()) + "</li>"
