@@ -6,8 +6,10 @@ layer with ``manifest.json`` and ``assembly.md`` (cut files), ``calibration.json
 design is bistable, so that a drop can trigger it), and
 ``report.html`` with its sidecar ``report.json``.
 
-All outputs are rendered in memory first and then written, each atomically, so an error in any
-step leaves the folder as it was.
+All outputs are rendered in memory first and then published as one set by
+:func:`leaffab.atomic.publish_folder` (staged, then moved into place; the files of an earlier build
+that this one does not make are removed), so an error or a signal in any step leaves the folder
+holding either the complete old build or the complete new one.
 """
 
 from __future__ import annotations
@@ -79,4 +81,6 @@ def build(design: Design, outdir: Path, *, protect: tuple[Path, ...] = (), progr
     """Write every output for ``design`` into ``outdir``; returns (written paths, notes)."""
     outputs, notes = build_outputs(design, progress=progress)
     progress(f"writing {len(outputs)} files to {outdir}")
-    return atomic.write_many({outdir / name: data for name, data in sorted(outputs.items())}, protect=protect), notes
+    atomic._test_pause("rendered")
+    written, publish_notes = atomic.publish_folder(outdir, outputs, protect=protect)
+    return written, notes + publish_notes

@@ -4,25 +4,50 @@ Each subcommand lives in :mod:`leaffab.commands` as a module with ``register(sub
 ``run(args) -> int``; command modules import heavy libraries only inside ``run`` so that
 ``leaffab --help`` and every command start fast.
 
-Errors a user can fix are one line on stderr, ``leaffab: error: ...``, and exit status 2.
+Errors a user can fix are one line on stderr, ``leaffab: error: ...``, and exit status 2; so are
+system errors (disk full, permission denied, ...), which name the file. SIGINT, SIGTERM and SIGHUP
+remove the run's staged outputs and exit with 130, 143 and 129 after one line. Python and library
+warnings never reach stderr: what matters in them is turned into messages by the code that meets it.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import errno
 import importlib
+import logging
+import math
 import os
+import signal
 import sys
+import warnings
 
 from leaffab import __version__
-from leaffab.errors import LeaffabError
+from leaffab.errors import Interrupted, LeaffabError
 
 COMMANDS = ("init", "build", "pattern", "landscape", "xi_map", "simulate", "shape", "calibrate", "predict", "tune", "report", "cut")
 """Subcommand modules under :mod:`leaffab.commands`, in the order ``--help`` lists them."""
 
 
+def finite_float(text: str) -> float:
+    """argparse type of every ``type=float`` option: a finite number (no inf, no nan)."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return v
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse, but usage errors are the same one line as every other error."""
+    """argparse, but usage errors are the same one line as every other error, and every float
+    option refuses inf and nan."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.register("type", float, finite_float)
 
     def error(self, message: str):  # noqa: D401 - argparse API
         raise LeaffabError(f"{message} (see '{self.prog} --help')")
@@ -41,23 +66,81 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``leaffab`` console script; returns the exit status."""
+def _raise_interrupted(signum, frame):
+    raise Interrupted(signum)
+
+
+@contextlib.contextmanager
+def _signals_as_exceptions():
+    """SIGTERM and SIGHUP raise :class:`Interrupted` for the duration (SIGINT already raises
+    KeyboardInterrupt); the previous handlers are restored after, for in-process callers."""
+    saved = {}
+    try:
+        for name in ("SIGTERM", "SIGHUP"):
+            sig = getattr(signal, name, None)
+            if sig is not None:
+                saved[sig] = signal.signal(sig, _raise_interrupted)
+    except ValueError:  # not the main thread: leave signals alone
+        pass
+    try:
+        yield
+    finally:
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
+
+
+def _silence_stdout() -> None:
+    """After stdout failed (disk full, closed pipe), point it at /dev/null so that the
+    interpreter's final flush does not print a second, Python-shaped error."""
+    try:
+        fd = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(fd, sys.stdout.fileno())
+        os.close(fd)
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
+def _os_error_message(exc: OSError) -> str:
+    cause = exc.strerror or str(exc)
+    if exc.filename is not None:
+        return f"{exc.filename}: {cause}"
+    # Files are written through leaffab.atomic, which names them; an unnamed write error is stdout's.
+    if exc.errno in (errno.ENOSPC, errno.EIO, errno.EFBIG, errno.EDQUOT, errno.EBADF):
+        return f"standard output: cannot write: {cause}"
+    return cause
+
+
+def _run(argv: list[str] | None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
         if args.command is None:
             parser.print_help(sys.stderr)
             return 2
-        return int(args.run(args) or 0)
+        code = int(args.run(args) or 0)
+        sys.stdout.flush()
+        return code
     except LeaffabError as exc:
         print(f"leaffab: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("leaffab: interrupted", file=sys.stderr)
+        print("leaffab: interrupted (SIGINT); no output was half written", file=sys.stderr)
         return 130
+    except Interrupted as exc:
+        print(f"leaffab: interrupted ({signal.Signals(exc.signum).name}); no output was half written",
+              file=sys.stderr)
+        return 128 + exc.signum
     except BrokenPipeError:
+        _silence_stdout()
         return 0
+    except MemoryError:
+        print("leaffab: error: out of memory; the inputs ask for more work than this machine holds "
+              "(see 'Limits' in the README)", file=sys.stderr)
+        return 2
+    except OSError as exc:  # the system refused: disk full, permission, name too long, ...
+        print(f"leaffab: error: {_os_error_message(exc)}", file=sys.stderr)
+        _silence_stdout()
+        return 2
     except Exception as exc:  # a bug, not bad input: still one line unless debugging
         if os.environ.get("LEAFFAB_DEBUG"):
             raise
@@ -67,6 +150,19 @@ def main(argv: list[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``leaffab`` console script; returns the exit status."""
+    previous_disable = logging.root.manager.disable
+    with warnings.catch_warnings(), _signals_as_exceptions():
+        if not os.environ.get("LEAFFAB_DEBUG"):
+            warnings.simplefilter("ignore")
+            logging.disable(logging.WARNING)
+        try:
+            return _run(argv)
+        finally:
+            logging.disable(previous_disable)
 
 
 if __name__ == "__main__":

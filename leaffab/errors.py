@@ -12,6 +12,15 @@ class LeaffabError(Exception):
     """
 
 
+class Interrupted(BaseException):
+    """SIGTERM or SIGHUP, raised like KeyboardInterrupt for SIGINT so that the same cleanup runs
+    (staged outputs removed) before the CLI exits with 128 + the signal number."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
 @contextmanager
 def naming_design_file(design):
     """Prefix the design file to a :class:`LeaffabError` raised inside, so that an error about a

@@ -54,7 +54,7 @@ def crease_lines(pattern, roles=("main_inner", "main_outer", "sub", "boundary"))
 
 
 def test_every_layer_file_is_written_with_manifest_and_assembly(out):
-    names = {p.name for p in out.iterdir()}
+    names = {p.name for p in out.iterdir() if p.name != ".leaffab-files.json"}  # the build record
     assert names == {f"{n}.{ext}" for n in LAYERS for ext in ("dxf", "svg")} | {"manifest.json", "assembly.md"}
 
 

@@ -132,7 +132,7 @@ def test_short_crease_without_room_for_two_teeth_names_it(tmp_path, capsys):
 
 def test_cut_writes_only_the_requested_format(tmp_path):
     assert main(["cut", str(template_path("paper-prototype")), "-o", str(tmp_path), "--format", "svg"]) == 0
-    assert sorted(p.suffix for p in tmp_path.iterdir()) == [".json", ".md"] + [".svg"] * 6
+    assert sorted(p.suffix for p in tmp_path.iterdir() if p.name != ".leaffab-files.json") == [".json", ".md"] + [".svg"] * 6
 
 
 def test_build_includes_the_cut_files(tmp_path):

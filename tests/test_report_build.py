@@ -89,7 +89,7 @@ def test_build_with_the_bundled_defaults_writes_every_output_from_any_folder(tmp
     r = subprocess.run([sys.executable, "-m", "leaffab", "build", "-o", str(out)], capture_output=True, text=True,
                        cwd=tmp_path, env={**os.environ, "PYTHONPATH": ""})
     assert r.returncode == 0, r.stderr
-    names = {p.name for p in out.iterdir()}
+    names = {p.name for p in out.iterdir() if p.name != ".leaffab-files.json"}  # the build record
     layers = ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet"]
     expected = {"pattern.fold", "pattern.svg", "manifest.json", "assembly.md", "calibration.json", "calibration.svg",
                 "prediction.json", "report.html", "report.json"} | {f"{l}.{x}" for l in layers for x in ("dxf", "svg")}

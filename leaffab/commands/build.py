@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from leaffab.commands import common
 
 HELP = ("build everything for a design into one folder (crease pattern FOLD and SVG, per-layer cut files, "
@@ -24,8 +22,9 @@ def run(args) -> int:
 
     import sys
 
+    outdir = common.output_folder(args.output)
     design = common.load(args)
-    written, notes = build(design, Path(args.output), protect=common.inputs(args), progress=common.progress)
+    written, notes = build(design, outdir, protect=common.inputs(args, design), progress=common.progress)
     for path in written:
         print(path)
     for note in notes:

@@ -37,14 +37,28 @@ def load(args):
     return load_design(design_path(args))
 
 
-def inputs(args) -> tuple[Path, ...]:
-    """Every input file of this run, so that no output overwrites one."""
+def inputs(args, design=None) -> tuple[Path, ...]:
+    """Every input file of this run, so that no output overwrites one: the files named on the
+    command line and every file the design names (its own file, its ``[calibration]`` data),
+    whether or not this command reads them."""
     out = []
     for name in ("design", "calibration", "drops", "data"):
         v = getattr(args, name, None)
         if v:
             out.append(Path(v))
+    if design is not None:
+        if design.source is not None:
+            out.append(Path(design.source))
+        if design.calibration is not None:
+            out.append(Path(design.calibration.data))
     return tuple(out)
+
+
+def output_folder(text: str) -> Path:
+    """The ``-o OUTDIR`` of build and cut; an empty name is refused rather than read as ``.``."""
+    if not text.strip():
+        raise LeaffabError("-o: the output folder name is empty; give a folder, e.g. -o leaffab-out")
+    return Path(text)
 
 
 def print_json(obj) -> None:

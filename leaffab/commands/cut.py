@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+import sys
 
 from leaffab.commands import common
 from leaffab.errors import LeaffabError
@@ -37,10 +37,12 @@ def run(args) -> int:
     formats = parse_formats(args.format)
     if args.kerf is not None and not args.kerf >= 0:
         raise LeaffabError(f"--kerf {args.kerf:g}: expected a kerf width >= 0 mm")
+    outdir = common.output_folder(args.output)
     design = common.load(args)
     outputs = cut_outputs(design, formats=formats, kerf_mm=args.kerf)
-    outdir = Path(args.output)
-    for path in atomic.write_many({outdir / name: data for name, data in sorted(outputs.items())},
-                                  protect=common.inputs(args)):
+    written, notes = atomic.publish_folder(outdir, outputs, protect=common.inputs(args, design))
+    for path in written:
         print(path)
+    for note in notes:
+        print(f"leaffab: note: {note}", file=sys.stderr)
     return 0

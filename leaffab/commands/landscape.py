@@ -95,7 +95,7 @@ def run(args) -> int:
         if args.plot_path:
             fig = pl.path_figure(ls.path, title=f"{design.name}: uniform folding path (n = {design.pattern.n_cell})")
             outputs.append((args.plot_path, pl.render(fig, args.plot_path, "--plot-path")))
-        atomic.write_many(outputs, protect=common.inputs(args))
+        atomic.write_many(outputs, protect=common.inputs(args, design))
     if args.json:
         common.print_json(ls.as_json())
     else:

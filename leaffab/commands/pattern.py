@@ -35,5 +35,5 @@ def run(args) -> int:
     outputs = {args.output: fold_json(pattern, title=title).encode()}
     if args.svg:
         outputs[args.svg] = render_svg(crease_pattern_drawing(pattern, title=title))
-    atomic.write_many(outputs, protect=common.inputs(args))
+    atomic.write_many(outputs, protect=common.inputs(args, design))
     return 0

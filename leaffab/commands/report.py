@@ -32,6 +32,6 @@ def run(args) -> int:
                       progress=common.progress)
     sidecar = out.with_suffix(".json")
     atomic.write_many({sidecar: (json.dumps(rep.data, indent=1, allow_nan=False) + "\n").encode(),
-                       out: rep.html.encode()}, protect=common.inputs(args))
+                       out: rep.html.encode()}, protect=common.inputs(args, design))
     print(out)
     return 0

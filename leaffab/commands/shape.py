@@ -71,7 +71,7 @@ def run(args) -> int:
         from leaffab.exports.render import state_png
 
         data = state_png(pattern, coords, title=title)
-    atomic.write_bytes(out, data, protect=common.inputs(args))
+    atomic.write_bytes(out, data, protect=common.inputs(args, design))
     print(f"{label}: psi = {math.degrees(psi):.4f} deg, rho_M = {math.degrees(rm[0]):.4f} deg, "
           f"rho_B = {math.degrees(rb[0]):.4f} deg")
     return 0

@@ -167,7 +167,7 @@ def run(args) -> int:
 
         frames = path_frames(pattern, path, max_frames=60)
         outputs[args.gif] = path_gif(pattern, [f[0] for f in frames], [f[2] for f in frames])
-    atomic.write_many(outputs, protect=common.inputs(args))
+    atomic.write_many(outputs, protect=common.inputs(args, design))
 
     steps = [
         {

@@ -39,7 +39,7 @@ def run(args) -> int:
     if args.output:
         tuned = replace(with_pet_gap(design, result.best.gap_mm), name=f"{design.name}-tuned",
                         description=f"{design.name} with [pet] gap_mm tuned to a {args.target_height:g} m trigger height")
-        atomic.write_text(args.output, dump_design(tuned), protect=common.inputs(args))
+        atomic.write_text(args.output, dump_design(tuned), protect=common.inputs(args, design))
     if args.json:
         common.print_json(result.to_json_dict())
         return 0

@@ -43,7 +43,7 @@ def run(args) -> int:
         common.require_suffix(args.csv, (".csv",), "--csv")
     design = common.load(args)
     m = xi_map(design, step_deg=args.step)
-    protect = common.inputs(args)
+    protect = common.inputs(args, design)
     outputs = []
     if args.csv:
         outputs.append((args.csv, xi_csv(m).encode()))
