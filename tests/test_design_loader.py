@@ -57,7 +57,7 @@ def test_a_crease_section_replaces_its_defaults_as_a_whole():
         ({"pattern": {**PATTERN, "n_cell": 25}}, r"n_cell: must be <= 24"),
         ({"pattern": {**PATTERN, "n_cell": 5.0}}, r"n_cell: expected an integer"),
         ({"pattern": {**PATTERN, "n_cell": True}}, r"n_cell: expected an integer"),
-        ({"pattern": {**PATTERN, "L1_mm": -3.0}}, r"L1_mm: must be > 0 mm"),
+        ({"pattern": {**PATTERN, "L1_mm": -3.0}}, r"L1_mm: must be >= 0.001 mm"),
         ({"pattern": {**PATTERN, "L2_mm": "thirty"}}, r"L2_mm: expected a finite number in mm"),
         ({"pattern": {**PATTERN, "colour": 1}}, r"\[pattern\]: unknown key 'colour'"),
         ({"pattern": {"n_cell": 5, "L1_mm": 70.0}}, r"missing required key 'L2_mm'"),

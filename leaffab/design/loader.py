@@ -23,13 +23,52 @@ from leaffab.design.model import (
     PatternSpec,
     PetSpec,
 )
-from leaffab.design.schema import CREASE_TYPES, REQUIRED, SECTIONS, SECTIONS_BY_NAME, Key, Section
+from leaffab.design.schema import (
+    CREASE_TYPES,
+    MAX_LENGTH_RATIO,
+    REQUIRED,
+    SECTIONS,
+    SECTIONS_BY_NAME,
+    Key,
+    Section,
+)
 from leaffab.errors import LeaffabError
 from leaffab.inputfiles import read_input
 
-RESERVED_LAYER_NAMES = ("pattern", "manifest", "assembly", "report")
-"""Stems of other ``leaffab build`` outputs (pattern.fold/.svg, manifest.json, assembly.md, report.*):
-a layer's files ``<name>.dxf``/``<name>.svg`` must not collide with them."""
+RESERVED_LAYER_NAMES = ("pattern", "manifest", "assembly", "report", "calibration", "prediction")
+"""Stems of other ``leaffab build`` outputs (pattern.fold/.svg, manifest.json, assembly.md, report.*,
+calibration.json/.svg, prediction.json): a layer's files ``<name>.dxf``/``<name>.svg`` must not
+collide with them (compared without case, as on macOS and Windows file systems)."""
+
+MAX_LAYER_NAME = 64
+"""Longest layer name: it is a file stem, and file systems allow 255 bytes per name."""
+
+
+def layer_name_problem(name: str) -> str | None:
+    """Why ``name`` cannot be a layer name (a file stem and an SVG/DXF layer label), or None.
+
+    Letters and digits of any script, with ``_ - + .`` and single inner spaces, not starting with a
+    dot; no control characters, path separators or characters some file system refuses.
+
+    Examples
+    --------
+    >>> layer_name_problem("paper_top") is None, layer_name_problem(" ")
+    (True, 'is empty or only spaces')
+    """
+    if not name.strip():
+        return "is empty or only spaces"
+    if name != name.strip():
+        return "starts or ends with a space"
+    if len(name) > MAX_LAYER_NAME:
+        return f"is longer than {MAX_LAYER_NAME} characters"
+    if name.startswith("."):
+        return "starts with a dot (a hidden file)"
+    bad = sorted({ch for ch in name if not (ch.isalnum() or ch in "_-+. ")})
+    if bad:
+        return "has characters that cannot go into a file name: " + " ".join(repr(ch) for ch in bad)
+    if name.lower() in RESERVED_LAYER_NAMES:
+        return f"is taken by another output file ({', '.join(RESERVED_LAYER_NAMES)} are reserved)"
+    return None
 
 
 def load_design(path: str | Path) -> Design:
@@ -45,7 +84,8 @@ def load_design(path: str | Path) -> Design:
     p = Path(path)
     raw = read_input(p, what="design file")
     try:
-        data = tomllib.loads(raw.decode("utf-8"))
+        # utf-8-sig: Windows editors save UTF-8 with a byte-order mark, which TOML itself does not allow.
+        data = tomllib.loads(raw.decode("utf-8-sig"))
     except UnicodeDecodeError:
         raise LeaffabError(f"{p}: not a TOML file (not UTF-8 text)") from None
     except tomllib.TOMLDecodeError as exc:
@@ -97,6 +137,9 @@ def _check_value(key: Key, value: Any, where: str) -> Any:
             raise fail(f"{value!r} is not one of {', '.join(key.choices)}")
         if key.kind == "path" and not value.strip():
             raise fail("expected a file path, got an empty string")
+        bad = _unwritable_characters(value, allow="" if key.name in LINE_KEYS else "\t\n")
+        if bad:
+            raise fail(f"{value!r} has characters that cannot go into the output files (SVG, DXF, JSON): {bad}")
         return value
     if key.kind == "str_list":
         if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
@@ -108,6 +151,21 @@ def _check_value(key: Key, value: Any, where: str) -> Any:
             raise fail(f"lists an entry twice: {value!r}")
         return tuple(value)
     raise AssertionError(f"unknown key kind {key.kind}")
+
+
+LINE_KEYS = ("name", "material")
+"""String keys that label files and layers: one line, no tab."""
+
+
+def _unwritable_characters(text: str, *, allow: str) -> str:
+    """The characters of ``text`` that XML 1.0 cannot hold even escaped (control characters,
+    noncharacters such as U+FFFE) or that would break a DXF group value (line breaks), except
+    those in ``allow``; as a readable list, empty when there are none."""
+    import unicodedata
+
+    bad = sorted({ch for ch in text if ch not in allow and unicodedata.category(ch) in ("Cc", "Cs", "Cn", "Co")
+                  or ch in "\u2028\u2029" and ch not in allow})
+    return " ".join(f"U+{ord(ch):04X}" for ch in bad)
 
 
 def _check_range(key: Key, v: float, fail) -> None:
@@ -187,23 +245,12 @@ def _crease(section: Section, table: Any, where: str) -> CreaseSpec:
     return CreaseSpec(vals["kappa"], vals["kappa_per_width"], vals["rest_angle_deg"])
 
 
-MAX_LENGTH_MM = 1e6
-"""Longest crease a design may give (1 km): beyond it squared lengths overflow the geometry."""
-
-MAX_LENGTH_RATIO = 1e6
-"""Largest ratio of two crease lengths: beyond it a vertex coincides with its neighbour in floating
-point and the pattern degenerates."""
-
-
 def _check_proportions(p: PatternSpec, where: str) -> None:
     lengths = {"L1_mm": p.L1_mm, "L2_mm": p.L2_mm, "outer_length_mm": p.outer_length_mm}
-    for name, v in lengths.items():
-        if v > MAX_LENGTH_MM:
-            raise LeaffabError(f"{where} {name}: must be <= {MAX_LENGTH_MM:g} mm, got {v:g}")
     (lo_name, lo), (hi_name, hi) = min(lengths.items(), key=lambda kv: kv[1]), max(lengths.items(), key=lambda kv: kv[1])
     if hi > MAX_LENGTH_RATIO * lo:
         raise LeaffabError(f"{where} {lo_name}: {lo:g} mm is more than {MAX_LENGTH_RATIO:g} times shorter than "
-                           f"{hi_name} {hi:g} mm; the pattern would degenerate")
+                           f"{hi_name} {hi:g} mm; the panels between them would degenerate to slivers")
 
 
 def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
@@ -254,17 +301,14 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
             LayerSpec(**_read_table(s, t, f"{where}: [[layers]] #{i + 1}", use_defaults=True))
             for i, t in enumerate(raw_layers)
         )
-        names = [layer.name for layer in layers]
-        for name in names:
-            if names.count(name) > 1:
-                raise LeaffabError(f"{where}: [[layers]] name {name!r} is used twice")
-            if not name or any(ch in name for ch in '/\\:*?"<>|') or name.startswith("."):
-                raise LeaffabError(f"{where}: [[layers]] name {name!r} is not usable as a file name")
-            if name.lower() in RESERVED_LAYER_NAMES:
-                raise LeaffabError(
-                    f"{where}: [[layers]] name {name!r} is taken by another output file "
-                    f"({', '.join(RESERVED_LAYER_NAMES)} are reserved)"
-                )
+        names = [layer.name.lower() for layer in layers]
+        for i, layer in enumerate(layers):
+            problem = layer_name_problem(layer.name)
+            if problem:
+                raise LeaffabError(f"{where}: [[layers]] #{i + 1} name {layer.name!r} {problem}")
+            if names.count(layer.name.lower()) > 1:
+                raise LeaffabError(f"{where}: [[layers]] name {layer.name!r} is used twice (names are compared "
+                                   "without case, like file names on macOS and Windows)")
 
     calibration = None
     s, t, w = table("calibration")

@@ -21,6 +21,21 @@ PET_CREASE_TYPES = ("boundary", "main_inner", "main_outer", "sub")
 
 LAYER_ROLES = ("panel", "adhesive", "hinge", "stiffener")
 
+MIN_LENGTH_MM = 1e-3
+"""Shortest crease a design may give (1 micrometre): below it the geometry's 1 nm grid and the
+squared lengths lose the pattern."""
+
+MAX_LENGTH_MM = 1e6
+"""Longest crease a design may give (1 km): beyond it squared lengths overflow the geometry."""
+
+MAX_LENGTH_RATIO = 1e3
+"""Largest ratio of two crease lengths of one pattern: beyond it the panels between them are
+slivers (a 1000:1 panel is no longer a panel), and the geometry degenerates long before 1e6:1."""
+
+MAX_KAPPA = 1e6
+"""Largest crease stiffness, N*mm/rad or N*mm/rad per mm of width: a steel hinge is about 1e4;
+at 1e308 the energies overflow to inf."""
+
 
 @dataclass(frozen=True)
 class Key:
@@ -72,7 +87,8 @@ def _crease_section(name: str, doc: str, *, kappa, kappa_per_width, rest, rest_d
         doc=doc + " Give exactly one of `kappa` and `kappa_per_width`.",
         replace_whole=True,
         keys=(
-            Key("kappa", "float", kappa, "N*mm/rad", "torsional stiffness of each such crease", minimum=0.0),
+            Key("kappa", "float", kappa, "N*mm/rad", "torsional stiffness of each such crease", minimum=0.0,
+                maximum=MAX_KAPPA),
             Key(
                 "kappa_per_width",
                 "float",
@@ -80,6 +96,7 @@ def _crease_section(name: str, doc: str, *, kappa, kappa_per_width, rest, rest_d
                 "N*mm/rad/mm",
                 "stiffness per mm of effective crease width (length, less PET perforation cuts)",
                 minimum=0.0,
+                maximum=MAX_KAPPA,
             ),
             Key("rest_angle_deg", "float", rest, "deg", rest_doc, minimum=-180.0, maximum=180.0),
         ),
@@ -103,18 +120,18 @@ SECTIONS: tuple[Section, ...] = (
         required=True,
         keys=(
             Key("n_cell", "int", REQUIRED, "", "number of Miura-ori cells around the centre", minimum=3, maximum=24),
-            Key("L1_mm", "float", REQUIRED, "mm", "inner main crease length OA", minimum=0.0, minimum_exclusive=True),
-            Key(
-                "L2_mm", "float", REQUIRED, "mm", "sub and boundary crease length", minimum=0.0, minimum_exclusive=True
-            ),
+            Key("L1_mm", "float", REQUIRED, "mm", "inner main crease length OA", minimum=MIN_LENGTH_MM,
+                maximum=MAX_LENGTH_MM),
+            Key("L2_mm", "float", REQUIRED, "mm", "sub and boundary crease length", minimum=MIN_LENGTH_MM,
+                maximum=MAX_LENGTH_MM),
             Key(
                 "outer_length_mm",
                 "float",
                 None,
                 "mm",
                 "outer main crease length AE; default L1_mm",
-                minimum=0.0,
-                minimum_exclusive=True,
+                minimum=MIN_LENGTH_MM,
+                maximum=MAX_LENGTH_MM,
             ),
         ),
     ),
@@ -237,8 +254,9 @@ SECTIONS: tuple[Section, ...] = (
         doc="The laminate, bottom to top, as `[[layers]]` tables. Giving any replaces the whole stack.",
         array=True,
         keys=(
-            Key("name", "str", REQUIRED, "", "layer name; also the output file stem (not pattern, manifest, "
-                "assembly or report)"),
+            Key("name", "str", REQUIRED, "", "layer name; also the output file stem: letters, digits, `_ - + .` "
+                "and inner spaces, at most 64 characters, not starting with a dot, unique without case, not "
+                "pattern, manifest, assembly, report, calibration or prediction"),
             Key("material", "str", REQUIRED, "", "material, for labels and the manifest"),
             Key("thickness_mm", "float", REQUIRED, "mm", "layer thickness", minimum=0.0, minimum_exclusive=True),
             Key("role", "str", REQUIRED, "", "what the layer does", choices=LAYER_ROLES),

@@ -317,6 +317,9 @@ def landscape(
     _check_rest("--rest-boundary", rest_boundary_deg)
     if points < 11:
         raise LeaffabError(f"--points: need at least 11 samples of the path, got {points}")
+    from leaffab.limits import check_landscape_points
+
+    check_landscape_points(points)
     springs = springs_for(design, pattern, rest_main_deg=rest_main_deg, rest_boundary_deg=rest_boundary_deg)
     rm = design.main.rest_angle_deg if rest_main_deg is None else rest_main_deg
     rb = design.boundary.rest_angle_deg if rest_boundary_deg is None else rest_boundary_deg

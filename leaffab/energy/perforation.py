@@ -73,6 +73,12 @@ def perforate(
             f"[pet] {name}: clearance_mm leaves no covered length on a {crease_length_mm:g} mm crease"
         )
     pitch = cut_length_mm + gap_mm
+    if cut_length_mm > 0:
+        from leaffab.limits import check_perforation_cuts
+
+        # Before the cut list is built: 1e-9 mm cuts and bridges would be billions of tuples.
+        check_perforation_cuts(covered / pitch, covered_mm=covered, cut_length_mm=cut_length_mm, gap_mm=gap_mm,
+                               name=name)
     m = int(math.floor(covered / pitch + 1e-12))
     if cut_length_mm == 0:
         m = 0

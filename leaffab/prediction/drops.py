@@ -3,6 +3,8 @@ a predicted threshold."""
 
 from __future__ import annotations
 
+import math
+
 import csv
 from dataclasses import dataclass
 from pathlib import Path
@@ -54,8 +56,8 @@ def read_drops(path: str | Path) -> tuple[Drop, ...]:
             h = float(row[ih])
         except (ValueError, IndexError):
             raise LeaffabError(f"{p}: line {lineno}: column 'height_mm' is not a number") from None
-        if not h >= 0:
-            raise LeaffabError(f"{p}: line {lineno}: height_mm must be >= 0, got {h:g}")
+        if not (math.isfinite(h) and h >= 0):
+            raise LeaffabError(f"{p}: line {lineno}: height_mm must be a finite height >= 0 mm, got {row[ih].strip()}")
         outcome = row[io].strip().lower() if io < len(row) else ""
         if outcome not in OUTCOMES:
             raise LeaffabError(f"{p}: line {lineno}: outcome {outcome!r} is not one of {', '.join(OUTCOMES)}")

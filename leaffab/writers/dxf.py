@@ -42,8 +42,9 @@ def render_dxf(drawing: Drawing) -> bytes:
     >>> render_dxf(d) == render_dxf(d)
     True
     """
-    import ezdxf
+    from leaffab.thirdparty import import_ezdxf
 
+    ezdxf = import_ezdxf()  # never fails on an unreadable home folder (ezdxf reads its config there)
     previous = ezdxf.options.write_fixed_meta_data_for_testing
     ezdxf.options.write_fixed_meta_data_for_testing = True
     try:
