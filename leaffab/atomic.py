@@ -10,8 +10,8 @@ How a run writes (issue 15, "a build folder is one build"):
    into exceptions) removes its staging folder, so the target folder is as it was.
 3. When everything is staged, a journal ``publish.json`` (files to move in, stale files to remove)
    is written into the staging folder: that is the commit point. The files are then renamed into
-   place with SIGINT/SIGTERM/SIGHUP held back, so a signal can only arrive before the commit (old
-   set kept) or after the last rename (new set complete).
+   place with SIGINT/SIGTERM/SIGHUP held back (:func:`on_signal`), so a signal takes effect
+   before the commit (old set kept) or after the last rename (new set complete).
 4. Only SIGKILL (or a power cut) can stop a run between the commit and the last rename. The next
    leaffab run that writes into the same folder finds the staging folder of a process that no
    longer exists and finishes it: with a journal it completes the publish (the new set), without
@@ -36,7 +36,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from leaffab.errors import LeaffabError
+from leaffab.errors import Interrupted, LeaffabError
 
 STAGING_PREFIX = ".leaffab-staging-"
 """Name prefix of the staging folders (followed by the writing process's id)."""
@@ -47,7 +47,25 @@ JOURNAL = "publish.json"
 RECORD = ".leaffab-files.json"
 """The build-folder record written by :func:`publish_folder`."""
 
-_HELD_SIGNALS = tuple(s for s in (getattr(signal, n, None) for n in ("SIGINT", "SIGTERM", "SIGHUP")) if s)
+_held: dict[str, object] = {"active": False, "pending": None}
+"""While the staged files are moved into place, a signal is held here rather than raised."""
+
+
+def on_signal(signum: int, frame=None) -> None:
+    """Signal handler the CLI installs for SIGINT, SIGTERM and SIGHUP: raises KeyboardInterrupt
+    (SIGINT) or :class:`~leaffab.errors.Interrupted`, except while a publish is moving files
+    into place, when the signal is held until the last rename. (Blocking the signals with
+    ``pthread_sigmask`` would not do: numpy's BLAS threads would take them instead.)"""
+    if _held["active"]:
+        _held["pending"] = signum
+        return
+    _raise_for(signum)
+
+
+def _raise_for(signum: int) -> None:
+    if signum == signal.SIGINT:
+        raise KeyboardInterrupt
+    raise Interrupted(signum)
 
 
 def _test_pause(point: str) -> None:
@@ -106,10 +124,12 @@ def recover(folder: Path) -> None:
 def _apply(folder: Path, staging: Path, plan: dict) -> None:
     """Move the staged files into ``folder`` and remove the stale ones (idempotent: a rerun after
     an interruption finishes the same publish)."""
-    for name in plan["files"]:
+    for i, name in enumerate(plan["files"]):
         src = staging / name
         if src.exists():
             os.replace(src, folder / name)
+        if i == 0:
+            _test_pause("publishing")
     for name in plan.get("remove", ()):
         (folder / name).unlink(missing_ok=True)
 
@@ -214,20 +234,19 @@ def write_many(outputs, *, protect: tuple[Path, ...] = (), remove: dict[Path, li
             except OSError:
                 pass
         raise
-    held = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD_SIGNALS) if _HELD_SIGNALS else None
+    _held["active"], _held["pending"] = True, None
     try:
-        for i, (folder, staging) in enumerate(stagings.items()):
+        for folder, staging in stagings.items():
             try:
                 _apply(folder, staging, json.loads((staging / JOURNAL).read_text()))
                 shutil.rmtree(staging)
             except OSError as exc:
                 raise LeaffabError(f"{folder}: publishing the outputs failed: {exc.strerror or exc}; the next "
                                    "leaffab run into this folder finishes it") from None
-            if i == 0:
-                _test_pause("publishing")
     finally:
-        if held is not None:
-            signal.pthread_sigmask(signal.SIG_SETMASK, held)
+        _held["active"] = False
+    if _held["pending"] is not None:
+        _raise_for(_held["pending"])
     return [target for target, _ in items]
 
 

@@ -66,20 +66,19 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _raise_interrupted(signum, frame):
-    raise Interrupted(signum)
-
-
 @contextlib.contextmanager
 def _signals_as_exceptions():
-    """SIGTERM and SIGHUP raise :class:`Interrupted` for the duration (SIGINT already raises
-    KeyboardInterrupt); the previous handlers are restored after, for in-process callers."""
+    """SIGINT raises KeyboardInterrupt and SIGTERM and SIGHUP :class:`Interrupted` for the
+    duration, held while outputs are being moved into place (:func:`leaffab.atomic.on_signal`);
+    the previous handlers are restored after, for in-process callers."""
+    from leaffab.atomic import on_signal
+
     saved = {}
     try:
-        for name in ("SIGTERM", "SIGHUP"):
+        for name in ("SIGINT", "SIGTERM", "SIGHUP"):
             sig = getattr(signal, name, None)
             if sig is not None:
-                saved[sig] = signal.signal(sig, _raise_interrupted)
+                saved[sig] = signal.signal(sig, on_signal)
     except ValueError:  # not the main thread: leave signals alone
         pass
     try:
