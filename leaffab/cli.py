@@ -109,6 +109,20 @@ def _os_error_message(exc: OSError) -> str:
     return cause
 
 
+_PATH_OPTIONS = {"design": "DESIGN", "data": "DATA.csv", "output": "-o", "svg": "--svg", "csv": "--csv",
+                 "plot": "--plot", "plot_family": "--plot-family", "plot_path": "--plot-path", "fold": "--fold",
+                 "gif": "--gif", "drops": "--drops", "calibration": "--calibration"}
+"""Arguments that name a file or folder: an empty one is an error, never "the current folder"
+or "no output"."""
+
+
+def _check_paths(args) -> None:
+    for dest, flag in _PATH_OPTIONS.items():
+        v = getattr(args, dest, None)
+        if isinstance(v, str) and not v.strip():
+            raise LeaffabError(f"{flag}: the file name is empty; give a file name")
+
+
 def _run(argv: list[str] | None) -> int:
     try:
         parser = build_parser()
@@ -116,6 +130,7 @@ def _run(argv: list[str] | None) -> int:
         if args.command is None:
             parser.print_help(sys.stderr)
             return 2
+        _check_paths(args)
         code = int(args.run(args) or 0)
         sys.stdout.flush()
         return code
