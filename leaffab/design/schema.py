@@ -25,6 +25,9 @@ MIN_LENGTH_MM = 1e-3
 """Shortest crease a design may give (1 micrometre): below it the geometry's 1 nm grid and the
 squared lengths lose the pattern."""
 
+MIN_FEATURE_MM = 1e-3
+"""Smallest non-zero size of any feature (a strip, a tooth, a bridge, a layer): 1 micrometre."""
+
 MAX_LENGTH_MM = 1e6
 """Longest crease a design may give (1 km): beyond it squared lengths overflow the geometry."""
 
@@ -171,18 +174,20 @@ SECTIONS: tuple[Section, ...] = (
                 "crease roles that carry PET",
                 choices=PET_CREASE_TYPES,
             ),
-            Key("cut_length_mm", "float", 1.0, "mm", "length c of each perforation cut", minimum=0.0),
+            Key("cut_length_mm", "float", 1.0, "mm", "length c of each perforation cut", minimum=0.0,
+                maximum=MAX_LENGTH_MM),
             Key(
                 "gap_mm",
                 "float",
                 11.5,
                 "mm",
                 "bridge length g between cuts (sets the stiffness)",
-                minimum=0.0,
-                minimum_exclusive=True,
+                minimum=MIN_FEATURE_MM,
+                maximum=MAX_LENGTH_MM,
             ),
             Key(
-                "clearance_mm", "float", 0.5, "mm", "distance the strip keeps from every other crease", minimum=0.0
+                "clearance_mm", "float", 0.5, "mm", "distance the strip keeps from every other crease", minimum=0.0,
+                maximum=MAX_LENGTH_MM,
             ),
             Key(
                 "strip_width_mm",
@@ -190,8 +195,8 @@ SECTIONS: tuple[Section, ...] = (
                 8.0,
                 "mm",
                 "width of each PET strip across the crease",
-                minimum=0.0,
-                minimum_exclusive=True,
+                minimum=MIN_FEATURE_MM,
+                maximum=MAX_LENGTH_MM,
             ),
         ),
     ),
@@ -199,23 +204,24 @@ SECTIONS: tuple[Section, ...] = (
         name="ball",
         doc="The dropped object (the paper's polyurethane ball).",
         keys=(
-            Key("mass_g", "float", 22.3, "g", "ball mass", minimum=0.0, minimum_exclusive=True),
-            Key("radius_mm", "float", 35.0, "mm", "ball radius", minimum=0.0, minimum_exclusive=True),
+            Key("mass_g", "float", 22.3, "g", "ball mass", minimum=1e-3, maximum=1e6),
+            Key("radius_mm", "float", 35.0, "mm", "ball radius", minimum=MIN_FEATURE_MM, maximum=MAX_LENGTH_MM),
         ),
     ),
     Section(
         name="fabrication",
         doc="Laser cutting (DESIGN-NOTES section 8).",
         keys=(
-            Key("kerf_mm", "float", 0.1, "mm", "laser kerf width; contours are offset by half of it", minimum=0.0),
+            Key("kerf_mm", "float", 0.1, "mm", "laser kerf width; contours are offset by half of it (0, or >= 0.001)",
+                minimum=0.0, maximum=MAX_LENGTH_MM),
             Key(
                 "sheet_mm",
                 "float_pair",
                 (610.0, 457.0),
                 "mm",
                 "width, height of the laser bed or sheet",
-                minimum=0.0,
-                minimum_exclusive=True,
+                minimum=MIN_FEATURE_MM,
+                maximum=MAX_LENGTH_MM,
             ),
             Key(
                 "fold_margin_deg",
@@ -232,7 +238,7 @@ SECTIONS: tuple[Section, ...] = (
                 0.5,
                 "mm",
                 "distance adhesive keeps from the paper's free edges and from each crease band",
-                minimum=0.0,
+                minimum=0.0, maximum=MAX_LENGTH_MM,
             ),
         ),
     ),
@@ -240,13 +246,13 @@ SECTIONS: tuple[Section, ...] = (
         name="fabrication.comb",
         doc="Comb (interlocking teeth) along every paper crease.",
         keys=(
-            Key("tooth_pitch_mm", "float", 2.0, "mm", "length of one tooth along the crease", minimum=0.0,
-                minimum_exclusive=True),
+            Key("tooth_pitch_mm", "float", 2.0, "mm", "length of one tooth along the crease", minimum=MIN_FEATURE_MM,
+                maximum=MAX_LENGTH_MM),
             Key("tooth_depth_mm", "float", 1.5, "mm", "how far a tooth reaches across the crease line",
-                minimum=0.0, minimum_exclusive=True),
+                minimum=MIN_FEATURE_MM, maximum=MAX_LENGTH_MM),
             Key("side_clearance_mm", "float", 0.2, "mm",
                 "cutting clearance at the sides of each tooth and in the gaps of layers outside a fold",
-                minimum=0.0, minimum_exclusive=True),
+                minimum=MIN_FEATURE_MM, maximum=MAX_LENGTH_MM),
         ),
     ),
     Section(
@@ -258,7 +264,8 @@ SECTIONS: tuple[Section, ...] = (
                 "and inner spaces, at most 64 characters, not starting with a dot, unique without case, not "
                 "pattern, manifest, assembly, report, calibration or prediction"),
             Key("material", "str", REQUIRED, "", "material, for labels and the manifest"),
-            Key("thickness_mm", "float", REQUIRED, "mm", "layer thickness", minimum=0.0, minimum_exclusive=True),
+            Key("thickness_mm", "float", REQUIRED, "mm", "layer thickness", minimum=MIN_FEATURE_MM,
+                maximum=MAX_LENGTH_MM),
             Key("role", "str", REQUIRED, "", "what the layer does", choices=LAYER_ROLES),
         ),
         defaults=(
