@@ -197,11 +197,13 @@ def test_build_at_kilometre_creases_is_refused_before_any_geometry(run_cli, tmp_
     refused(run_cli, "build", d, "-o", tmp_path / "out", mentions="tooth_pitch_mm 2", folder=tmp_path)
 
 
-def test_nanometre_pet_cuts_are_refused_before_the_cut_list_is_built(run_cli, tmp_path):
+@pytest.mark.parametrize("size,mentions", [("1e-9", "[pet] gap_mm: must be >= 0.001 mm"),
+                                           ("1e-3", "perforation cuts")])
+def test_micrometre_pet_cuts_are_refused_before_the_cut_list_is_built(run_cli, tmp_path, size, mentions):
     d = tmp_path / "pet.toml"
-    d.write_text(design_text(**{"cut_length_mm = 1.0": "cut_length_mm = 1e-9", "gap_mm = 11.5": "gap_mm = 1e-9",
+    d.write_text(design_text(**{"cut_length_mm = 1.0": f"cut_length_mm = {size}", "gap_mm = 11.5": f"gap_mm = {size}",
                                 'data = "../calibration/pet-crease-cyclic-100.csv"': f'data = "{CSV}"'}))
-    refused(run_cli, "build", d, "-o", tmp_path / "out", mentions="perforation cuts", folder=tmp_path)
+    refused(run_cli, "build", d, "-o", tmp_path / "out", mentions=mentions, folder=tmp_path)
 
 
 @pytest.mark.parametrize("extra", [["--step-deg", "1e-9"], ["--max-steps", "10000000", "--step-deg", "1e-4"]])
