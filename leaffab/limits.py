@@ -15,16 +15,24 @@ from leaffab.errors import LeaffabError
 MAX_LANDSCAPE_POINTS = 1_000_000
 """``landscape --points``: samples of the uniform path (about 100 MB and 1 s at the limit)."""
 
-MAX_SIMULATE_CELL_STEPS = 150_000
+MAX_SIMULATE_CELL_STEPS = 75_000
 """``simulate``: steps times cells, summed over every path the run solves (the driven one, each
-``--compare`` and the uniform reference on ``--plot``); about 0.13 ms per cell-step, so 20 s."""
+``--compare`` and the uniform reference on ``--plot``); about 0.1 ms per cell-step unloaded (5,000
+steps of n = 5 in 3.6 s on a loaded 2-core machine), so 15,000 steps of the prototype stay
+under 30 s."""
+
+MAX_FOLD_FRAMES = 3_000
+"""``simulate --fold`` writes one 3-D frame per step, about 3.3 kB and 1.8 ms each for n = 5:
+3,000 frames are a 10 MB file written in about 6 s."""
 
 SIMULATE_CONTROL_TRAVEL_DEG = 180.0
 """Most a driven main crease can travel (its bound is 180 deg), used to estimate the step count."""
 
-MAX_COMB_TEETH = 15_000
-"""Comb teeth over all paper creases (crease length / tooth_pitch_mm, summed); about 1 ms each
-to build, offset and check, so about 15 s for the cut files and 30 s for a whole build."""
+MAX_COMB_TEETH = 6_000
+"""Comb teeth over all paper creases (crease length / tooth_pitch_mm, summed; the paper prototype
+has 575): measured 34 s for ``cut`` and 71 s for ``build`` at 14,850 teeth on a loaded 2-core
+machine, so 6,000 keeps a build near 30 s there (ten times the prototype's crease lengths, more
+than a laser bed holds)."""
 
 MAX_PERFORATION_CUTS = 10_000
 """PET perforation cuts on one crease (covered length / (cut_length_mm + gap_mm))."""
@@ -56,6 +64,14 @@ def check_simulate(step_deg: float, max_steps: int | None, n_cell: int, paths: i
             f"{what}: about {steps} steps x {n_cell} cells x {paths} path{'s' if paths > 1 else ''} = {work} "
             f"cell-steps, more than the limit of {MAX_SIMULATE_CELL_STEPS}; use a larger --step-deg or a smaller "
             "--max-steps")
+
+
+def check_fold_frames(step_deg: float, max_steps: int | None) -> None:
+    frames = simulate_steps(step_deg, max_steps)
+    if frames > MAX_FOLD_FRAMES:
+        raise LeaffabError(
+            f"--fold with --step-deg {step_deg:g}: about {frames} frames (one per step), more than the limit of "
+            f"{MAX_FOLD_FRAMES}; use a larger --step-deg or --max-steps {MAX_FOLD_FRAMES - 1}")
 
 
 def check_comb_teeth(total_crease_length_mm: float, tooth_pitch_mm: float) -> None:

@@ -133,10 +133,12 @@ def run(args) -> int:
         raise LeaffabError(f"--step-deg {args.step_deg:g}: must be > 0 and <= {_MAX_STEP_DEG:g}")
     if args.max_steps is not None and args.max_steps < 0:
         raise LeaffabError(f"--max-steps {args.max_steps}: must be >= 0")
-    from leaffab.limits import check_simulate
+    from leaffab.limits import check_fold_frames, check_simulate
 
     paths = 1 + (len(compare) + (len(cells) < n and tuple(range(1, n + 1)) not in compare) if args.plot else 0)
     check_simulate(args.step_deg, args.max_steps, n, paths)
+    if args.fold:
+        check_fold_frames(args.step_deg, args.max_steps)
     psi = check_start_psi(args.start_psi, n)
     plot_fmt = _suffix(args.plot, (".png", ".svg", ".pdf"), "--plot")
     _suffix(args.fold, (".fold",), "--fold")
