@@ -19,7 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from leaffab.limits import MAX_COMB_TEETH, MAX_FOLD_FRAMES, MAX_PERFORATION_CUTS, MAX_SIMULATE_CELL_STEPS
+from leaffab.limits import MAX_COMB_TEETH, MAX_CUT_FILE_PERFORATIONS, MAX_FOLD_FRAMES, MAX_SIMULATE_CELL_STEPS
 from leaffab.resources import template_path
 
 PROTOTYPE = template_path("paper-prototype")
@@ -65,9 +65,10 @@ def main() -> None:
                         sheet_mm=f"[{610 * k}, {457 * k}]", strip_width_mm="8.0")
         run(f"cut, {MAX_COMB_TEETH * 0.99:.0f} comb teeth", "cut", teeth, "-o", d / "o3")
         run(f"build, {MAX_COMB_TEETH * 0.99:.0f} comb teeth", "build", teeth, "-o", d / "o4")
-        gap = 29.0 / (MAX_PERFORATION_CUTS * 0.99) - 1e-3
+        per_crease = MAX_CUT_FILE_PERFORATIONS / 5 * 0.99  # the prototype has PET on its 5 boundary creases
+        gap = 29.0 / per_crease - 1e-3
         cuts = variant(d, "cuts", cut_length_mm="1e-3", gap_mm=f"{gap:.6f}", kerf_mm="0.0")
-        run(f"build, ~{MAX_PERFORATION_CUTS * 0.99:.0f} PET cuts per crease", "build", cuts, "-o", d / "o5")
+        run(f"build, ~{per_crease * 5:.0f} PET cuts", "build", cuts, "-o", d / "o5")
         step = 180.0 / (MAX_SIMULATE_CELL_STEPS / 5 - 2)
         run(f"simulate --json, {MAX_SIMULATE_CELL_STEPS} cell-steps (n = 5)", "simulate", PROTOTYPE, "--control",
             "1,2", "--step-deg", f"{step:.6g}", "--json")

@@ -35,7 +35,13 @@ machine, so 6,000 keeps a build near 30 s there (ten times the prototype's creas
 than a laser bed holds)."""
 
 MAX_PERFORATION_CUTS = 10_000
-"""PET perforation cuts on one crease (covered length / (cut_length_mm + gap_mm))."""
+"""PET perforation cuts on one crease (covered length / (cut_length_mm + gap_mm)), checked before
+the cut list is built (1e-9 mm cuts and bridges were billions of tuples, 5 GB in 30 s)."""
+
+MAX_CUT_FILE_PERFORATIONS = 20_000
+"""PET perforation cuts over all creases that ``cut`` and ``build`` draw: measured 40 s to build
+49,500 (5 creases of 9,900) on a loaded 2-core machine, about 0.55 ms per cut beyond the rest of
+the build, so 20,000 keep a build near 25 s there. The paper prototype has 10."""
 
 MIN_KERF_MM = 1e-3
 """Smallest non-zero kerf: below 1 micrometre the compensation is smaller than the geometry's
@@ -88,6 +94,13 @@ def check_perforation_cuts(n_cuts: float, *, covered_mm: float, cut_length_mm: f
         raise LeaffabError(
             f"[pet] cut_length_mm {cut_length_mm:g}, gap_mm {gap_mm:g}: {name} would get about {n_cuts:.3g} "
             f"perforation cuts over {covered_mm:g} mm, more than the limit of {MAX_PERFORATION_CUTS}")
+
+
+def check_cut_file_perforations(total: int, *, cut_length_mm: float, gap_mm: float) -> None:
+    if total > MAX_CUT_FILE_PERFORATIONS:
+        raise LeaffabError(
+            f"[pet] cut_length_mm {cut_length_mm:g}, gap_mm {gap_mm:g}: {total} perforation cuts over all PET creases, "
+            f"more than the limit of {MAX_CUT_FILE_PERFORATIONS} that the cut files draw; use longer cuts or bridges")
 
 
 def check_kerf(kerf_mm: float, what: str) -> None:

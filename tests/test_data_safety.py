@@ -197,11 +197,12 @@ def test_build_at_kilometre_creases_is_refused_before_any_geometry(run_cli, tmp_
     refused(run_cli, "build", d, "-o", tmp_path / "out", mentions="tooth_pitch_mm 2", folder=tmp_path)
 
 
-@pytest.mark.parametrize("size,mentions", [("1e-9", "[pet] gap_mm: must be >= 0.001 mm"),
-                                           ("1e-3", "perforation cuts")])
-def test_micrometre_pet_cuts_are_refused_before_the_cut_list_is_built(run_cli, tmp_path, size, mentions):
+@pytest.mark.parametrize("cut,gap,mentions", [("1e-9", "1e-9", "[pet] gap_mm: must be >= 0.001 mm"),
+                                              ("1e-3", "1e-3", "would get about 1.46e+04 perforation cuts"),
+                                              ("1e-3", "2e-3", "perforation cuts over all PET creases")])
+def test_micrometre_pet_cuts_are_refused_before_the_cut_list_is_built(run_cli, tmp_path, cut, gap, mentions):
     d = tmp_path / "pet.toml"
-    d.write_text(design_text(**{"cut_length_mm = 1.0": f"cut_length_mm = {size}", "gap_mm = 11.5": f"gap_mm = {size}",
+    d.write_text(design_text(**{"cut_length_mm = 1.0": f"cut_length_mm = {cut}", "gap_mm = 11.5": f"gap_mm = {gap}",
                                 'data = "../calibration/pet-crease-cyclic-100.csv"': f'data = "{CSV}"'}))
     refused(run_cli, "build", d, "-o", tmp_path / "out", mentions=mentions, folder=tmp_path)
 

@@ -91,7 +91,7 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
     kerf = fab.kerf_mm if kerf_mm is None else float(kerf_mm)
     if not (kerf >= 0 and math.isfinite(kerf)):
         raise LeaffabError(f"--kerf {kerf_mm}: expected a kerf width >= 0 mm")
-    from leaffab.limits import check_comb_teeth, check_kerf
+    from leaffab.limits import check_comb_teeth, check_cut_file_perforations, check_kerf
 
     check_kerf(kerf, "--kerf" if kerf_mm is not None else "[fabrication] kerf_mm")
     pattern = pattern_for(design)
@@ -99,6 +99,8 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
     check_comb_teeth(float(sum(pattern.edge_lengths_mm[e] for e, r in enumerate(pattern.edges_role)
                                if r in ("main_inner", "main_outer", "sub", "boundary"))), comb.tooth_pitch_mm)
     springs = springs_for(design, pattern)
+    check_cut_file_perforations(sum(p.n_cuts for p in springs.perforations.values()),
+                                cut_length_mm=design.pet.cut_length_mm, gap_mm=design.pet.gap_mm)
     frames = crease_frames(pattern, springs)
     stack = layer_stack(design)
     ranges = fold_ranges(design, springs)
