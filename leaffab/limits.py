@@ -15,11 +15,10 @@ from leaffab.errors import LeaffabError
 MAX_LANDSCAPE_POINTS = 1_000_000
 """``landscape --points``: samples of the uniform path (about 100 MB and 1 s at the limit)."""
 
-MAX_SIMULATE_CELL_STEPS = 75_000
+MAX_SIMULATE_CELL_STEPS = 60_000
 """``simulate``: steps times cells, summed over every path the run solves (the driven one, each
-``--compare`` and the uniform reference on ``--plot``); about 0.1 ms per cell-step unloaded (5,000
-steps of n = 5 in 3.6 s on a loaded 2-core machine), so 15,000 steps of the prototype stay
-under 30 s."""
+``--compare`` and the uniform reference on ``--plot``); 75,000 (15,000 steps of n = 5 with
+``--json``) took 25.5 s on a loaded 2-core machine, so 60,000 keep a run near 20 s there."""
 
 MAX_FOLD_FRAMES = 3_000
 """``simulate --fold`` writes one 3-D frame per step, about 3.3 kB and 1.8 ms each for n = 5:

@@ -213,11 +213,10 @@ def test_simulate_refuses_a_run_beyond_the_step_limit(run_cli, extra):
 
 
 def test_simulate_counts_the_comparison_paths_of_a_plot(run_cli, tmp_path):
-    from leaffab.limits import MAX_SIMULATE_CELL_STEPS
+    from leaffab.limits import MAX_SIMULATE_CELL_STEPS, check_simulate
 
-    step = 180.0 / (MAX_SIMULATE_CELL_STEPS / 5 / 1.5)  # one path fits, two do not
-    code, _, err = run_cli("simulate", THEORY, "--control", "1,2", "--step-deg", str(step), "--max-steps", "1")
-    assert code == 0, err
+    step = 180.0 / (MAX_SIMULATE_CELL_STEPS / 5 / 1.5)  # one path of n = 5 fits, two do not
+    check_simulate(step, None, 5, 1)
     refused(run_cli, "simulate", THEORY, "--control", "1,2", "--step-deg", str(step), "--plot", tmp_path / "p.png",
             mentions="2 paths")
 
