@@ -68,7 +68,7 @@ def _raise_for(signum: int) -> None:
     raise Interrupted(signum)
 
 
-def _test_pause(point: str) -> None:
+def pause_point(point: str) -> None:
     """A deterministic pause for the signal tests: with ``LEAFFAB_TEST_PAUSE=point[,point]`` and
     ``LEAFFAB_TEST_PAUSE_DIR=DIR``, create ``DIR/<point>`` and wait until ``DIR/<point>.go`` exists."""
     points = os.environ.get("LEAFFAB_TEST_PAUSE")
@@ -129,7 +129,7 @@ def _apply(folder: Path, staging: Path, plan: dict) -> None:
         if src.exists():
             os.replace(src, folder / name)
         if i == 0:
-            _test_pause("publishing")
+            pause_point("publishing")
     for name in plan.get("remove", ()):
         (folder / name).unlink(missing_ok=True)
 
@@ -217,14 +217,14 @@ def write_many(outputs, *, protect: tuple[Path, ...] = (), remove: dict[Path, li
                     os.chmod(staged, 0o644)
                 except OSError as exc:
                     raise _fail(target, exc) from None
-                _test_pause("staging")
+                pause_point("staging")
         for folder, group in folders.items():
             plan = {"files": [t.name for t, _ in group], "remove": sorted((remove or {}).get(folder, ()))}
             try:
                 (stagings[folder] / JOURNAL).write_text(json.dumps(plan))
             except OSError as exc:
                 raise _fail(folder, exc) from None
-        _test_pause("committed")
+        pause_point("committed")
     except BaseException:
         for staging in stagings.values():
             shutil.rmtree(staging, ignore_errors=True)

@@ -81,6 +81,6 @@ def build(design: Design, outdir: Path, *, protect: tuple[Path, ...] = (), progr
     """Write every output for ``design`` into ``outdir``; returns (written paths, notes)."""
     outputs, notes = build_outputs(design, progress=progress)
     progress(f"writing {len(outputs)} files to {outdir}")
-    atomic._test_pause("rendered")
+    atomic.pause_point("rendered")
     written, publish_notes = atomic.publish_folder(outdir, outputs, protect=protect)
     return written, notes + publish_notes

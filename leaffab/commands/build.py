@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from leaffab.commands import common
 
 HELP = ("build everything for a design into one folder (crease pattern FOLD and SVG, per-layer cut files, "
@@ -22,7 +24,7 @@ def run(args) -> int:
 
     import sys
 
-    outdir = common.output_folder(args.output)
+    outdir = Path(args.output)  # an empty -o is refused by the CLI, never read as "."
     design = common.load(args)
     written, notes = build(design, outdir, protect=common.inputs(args, design), progress=common.progress)
     for path in written:

@@ -54,13 +54,6 @@ def inputs(args, design=None) -> tuple[Path, ...]:
     return tuple(out)
 
 
-def output_folder(text: str) -> Path:
-    """The ``-o OUTDIR`` of build and cut; an empty name is refused rather than read as ``.``."""
-    if not text.strip():
-        raise LeaffabError("-o: the output folder name is empty; give a folder, e.g. -o leaffab-out")
-    return Path(text)
-
-
 def print_json(obj) -> None:
     json.dump(obj, sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 from leaffab.commands import common
 from leaffab.errors import LeaffabError
@@ -37,7 +38,7 @@ def run(args) -> int:
     formats = parse_formats(args.format)
     if args.kerf is not None and not args.kerf >= 0:
         raise LeaffabError(f"--kerf {args.kerf:g}: expected a kerf width >= 0 mm")
-    outdir = common.output_folder(args.output)
+    outdir = Path(args.output)  # an empty -o is refused by the CLI, never read as "."
     design = common.load(args)
     outputs = cut_outputs(design, formats=formats, kerf_mm=args.kerf)
     written, notes = atomic.publish_folder(outdir, outputs, protect=common.inputs(args, design))
