@@ -13,6 +13,8 @@ one line.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import sys
 
@@ -30,10 +32,17 @@ def _purge() -> None:
 def _import_with(env: dict[str, str]):
     saved = {k: os.environ.get(k) for k in env}
     os.environ.update(env)
+    said = io.StringIO()
     try:
-        import ezdxf
+        # ezdxf prints its complaint about a config file to stdout before exit(1): keep it for
+        # the one-line error instead of mixing it into leaffab's output.
+        with contextlib.redirect_stdout(said):
+            import ezdxf
 
         return ezdxf
+    except SystemExit:
+        _purge()
+        raise _ConfigError((said.getvalue().strip().splitlines() or ["exit"])[0]) from None
     except BaseException:
         _purge()
         raise
@@ -43,6 +52,10 @@ def _import_with(env: dict[str, str]):
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+
+
+class _ConfigError(Exception):
+    pass
 
 
 def import_ezdxf():
@@ -57,6 +70,6 @@ def import_ezdxf():
         except OSError:
             # The home folder itself is unusable: ezdxf also looks for fonts in ~/.fonts.
             return _import_with({"XDG_CONFIG_HOME": _NOWHERE, "XDG_CACHE_HOME": _NOWHERE, "HOME": _NOWHERE})
-    except (OSError, UnicodeDecodeError, SystemExit) as exc:
+    except (OSError, UnicodeDecodeError, _ConfigError) as exc:
         where = os.environ.get("EZDXF_CONFIG_FILE") or "./ezdxf.ini"
         raise LeaffabError(f"{where}: ezdxf cannot read its configuration ({exc}); move or fix it") from None

@@ -163,6 +163,17 @@ def test_an_unusable_home_folder_does_not_stop_the_dxf_output(tmp_path):
     assert ezdxf.readfile(tmp_path / "out" / "pet.dxf").modelspace()
 
 
+def test_a_broken_ezdxf_ini_in_the_working_folder_is_one_line_naming_it(tmp_path):
+    (tmp_path / "ezdxf.ini").write_bytes(b"\xff\xfe[core]\n")  # UTF-16 from PowerShell: ezdxf calls exit(1)
+    r = subprocess.run([sys.executable, "-m", "leaffab", "cut", str(THEORY), "-o", "out", "--format", "dxf"],
+                       capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 2
+    assert r.stdout == ""
+    assert r.stderr.startswith("leaffab: error: ./ezdxf.ini: ezdxf cannot read its configuration")
+    assert r.stderr.count("\n") == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ezdxf.ini"]
+
+
 def test_warnings_never_reach_stderr(run_cli, monkeypatch):
     import numpy as np
 
