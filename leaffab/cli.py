@@ -119,6 +119,8 @@ or "no output"."""
 def _check_paths(args) -> None:
     for dest, flag in _PATH_OPTIONS.items():
         v = getattr(args, dest, None)
+        if dest == "output" and args.command == "init":
+            flag = "DESIGN.toml"
         if isinstance(v, str) and not v.strip():
             raise LeaffabError(f"{flag}: the file name is empty; give a file name")
 
