@@ -24,8 +24,9 @@ def run(args) -> int:
 
     import sys
 
+    outdir = Path(args.output)  # an empty -o is refused by the CLI, never read as "."
     design = common.load(args)
-    written, notes = build(design, Path(args.output), protect=common.inputs(args), progress=common.progress)
+    written, notes = build(design, outdir, protect=common.inputs(args, design), progress=common.progress)
     for path in written:
         print(path)
     for note in notes:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from leaffab.commands import common
@@ -37,10 +38,12 @@ def run(args) -> int:
     formats = parse_formats(args.format)
     if args.kerf is not None and not args.kerf >= 0:
         raise LeaffabError(f"--kerf {args.kerf:g}: expected a kerf width >= 0 mm")
+    outdir = Path(args.output)  # an empty -o is refused by the CLI, never read as "."
     design = common.load(args)
     outputs = cut_outputs(design, formats=formats, kerf_mm=args.kerf)
-    outdir = Path(args.output)
-    for path in atomic.write_many({outdir / name: data for name, data in sorted(outputs.items())},
-                                  protect=common.inputs(args)):
+    written, notes = atomic.publish_folder(outdir, outputs, protect=common.inputs(args, design))
+    for path in written:
         print(path)
+    for note in notes:
+        print(f"leaffab: note: {note}", file=sys.stderr)
     return 0

@@ -21,6 +21,24 @@ PET_CREASE_TYPES = ("boundary", "main_inner", "main_outer", "sub")
 
 LAYER_ROLES = ("panel", "adhesive", "hinge", "stiffener")
 
+MIN_LENGTH_MM = 1e-3
+"""Shortest crease a design may give (1 micrometre): below it the geometry's 1 nm grid and the
+squared lengths lose the pattern."""
+
+MIN_FEATURE_MM = 1e-3
+"""Smallest non-zero size of any feature (a strip, a tooth, a bridge, a layer): 1 micrometre."""
+
+MAX_LENGTH_MM = 1e6
+"""Longest crease a design may give (1 km): beyond it squared lengths overflow the geometry."""
+
+MAX_LENGTH_RATIO = 1e3
+"""Largest ratio of two crease lengths of one pattern: beyond it the panels between them are
+slivers (a 1000:1 panel is no longer a panel), and the geometry degenerates long before 1e6:1."""
+
+MAX_KAPPA = 1e6
+"""Largest crease stiffness, N*mm/rad or N*mm/rad per mm of width: a steel hinge is about 1e4;
+at 1e308 the energies overflow to inf."""
+
 
 @dataclass(frozen=True)
 class Key:
@@ -72,7 +90,8 @@ def _crease_section(name: str, doc: str, *, kappa, kappa_per_width, rest, rest_d
         doc=doc + " Give exactly one of `kappa` and `kappa_per_width`.",
         replace_whole=True,
         keys=(
-            Key("kappa", "float", kappa, "N*mm/rad", "torsional stiffness of each such crease", minimum=0.0),
+            Key("kappa", "float", kappa, "N*mm/rad", "torsional stiffness of each such crease", minimum=0.0,
+                maximum=MAX_KAPPA),
             Key(
                 "kappa_per_width",
                 "float",
@@ -80,6 +99,7 @@ def _crease_section(name: str, doc: str, *, kappa, kappa_per_width, rest, rest_d
                 "N*mm/rad/mm",
                 "stiffness per mm of effective crease width (length, less PET perforation cuts)",
                 minimum=0.0,
+                maximum=MAX_KAPPA,
             ),
             Key("rest_angle_deg", "float", rest, "deg", rest_doc, minimum=-180.0, maximum=180.0),
         ),
@@ -103,18 +123,18 @@ SECTIONS: tuple[Section, ...] = (
         required=True,
         keys=(
             Key("n_cell", "int", REQUIRED, "", "number of Miura-ori cells around the centre", minimum=3, maximum=24),
-            Key("L1_mm", "float", REQUIRED, "mm", "inner main crease length OA", minimum=0.0, minimum_exclusive=True),
-            Key(
-                "L2_mm", "float", REQUIRED, "mm", "sub and boundary crease length", minimum=0.0, minimum_exclusive=True
-            ),
+            Key("L1_mm", "float", REQUIRED, "mm", "inner main crease length OA", minimum=MIN_LENGTH_MM,
+                maximum=MAX_LENGTH_MM),
+            Key("L2_mm", "float", REQUIRED, "mm", "sub and boundary crease length", minimum=MIN_LENGTH_MM,
+                maximum=MAX_LENGTH_MM),
             Key(
                 "outer_length_mm",
                 "float",
                 None,
                 "mm",
                 "outer main crease length AE; default L1_mm",
-                minimum=0.0,
-                minimum_exclusive=True,
+                minimum=MIN_LENGTH_MM,
+                maximum=MAX_LENGTH_MM,
             ),
         ),
     ),
@@ -154,18 +174,20 @@ SECTIONS: tuple[Section, ...] = (
                 "crease roles that carry PET",
                 choices=PET_CREASE_TYPES,
             ),
-            Key("cut_length_mm", "float", 1.0, "mm", "length c of each perforation cut", minimum=0.0),
+            Key("cut_length_mm", "float", 1.0, "mm", "length c of each perforation cut", minimum=0.0,
+                maximum=MAX_LENGTH_MM),
             Key(
                 "gap_mm",
                 "float",
                 11.5,
                 "mm",
                 "bridge length g between cuts (sets the stiffness)",
-                minimum=0.0,
-                minimum_exclusive=True,
+                minimum=MIN_FEATURE_MM,
+                maximum=MAX_LENGTH_MM,
             ),
             Key(
-                "clearance_mm", "float", 0.5, "mm", "distance the strip keeps from every other crease", minimum=0.0
+                "clearance_mm", "float", 0.5, "mm", "distance the strip keeps from every other crease", minimum=0.0,
+                maximum=MAX_LENGTH_MM,
             ),
             Key(
                 "strip_width_mm",
@@ -173,8 +195,8 @@ SECTIONS: tuple[Section, ...] = (
                 8.0,
                 "mm",
                 "width of each PET strip across the crease",
-                minimum=0.0,
-                minimum_exclusive=True,
+                minimum=MIN_FEATURE_MM,
+                maximum=MAX_LENGTH_MM,
             ),
         ),
     ),
@@ -182,23 +204,24 @@ SECTIONS: tuple[Section, ...] = (
         name="ball",
         doc="The dropped object (the paper's polyurethane ball).",
         keys=(
-            Key("mass_g", "float", 22.3, "g", "ball mass", minimum=0.0, minimum_exclusive=True),
-            Key("radius_mm", "float", 35.0, "mm", "ball radius", minimum=0.0, minimum_exclusive=True),
+            Key("mass_g", "float", 22.3, "g", "ball mass", minimum=1e-3, maximum=1e6),
+            Key("radius_mm", "float", 35.0, "mm", "ball radius", minimum=MIN_FEATURE_MM, maximum=MAX_LENGTH_MM),
         ),
     ),
     Section(
         name="fabrication",
         doc="Laser cutting (DESIGN-NOTES section 8).",
         keys=(
-            Key("kerf_mm", "float", 0.1, "mm", "laser kerf width; contours are offset by half of it", minimum=0.0),
+            Key("kerf_mm", "float", 0.1, "mm", "laser kerf width; contours are offset by half of it (0, or >= 0.001)",
+                minimum=0.0, maximum=MAX_LENGTH_MM),
             Key(
                 "sheet_mm",
                 "float_pair",
                 (610.0, 457.0),
                 "mm",
                 "width, height of the laser bed or sheet",
-                minimum=0.0,
-                minimum_exclusive=True,
+                minimum=MIN_FEATURE_MM,
+                maximum=MAX_LENGTH_MM,
             ),
             Key(
                 "fold_margin_deg",
@@ -215,7 +238,7 @@ SECTIONS: tuple[Section, ...] = (
                 0.5,
                 "mm",
                 "distance adhesive keeps from the paper's free edges and from each crease band",
-                minimum=0.0,
+                minimum=0.0, maximum=MAX_LENGTH_MM,
             ),
         ),
     ),
@@ -223,13 +246,13 @@ SECTIONS: tuple[Section, ...] = (
         name="fabrication.comb",
         doc="Comb (interlocking teeth) along every paper crease.",
         keys=(
-            Key("tooth_pitch_mm", "float", 2.0, "mm", "length of one tooth along the crease", minimum=0.0,
-                minimum_exclusive=True),
+            Key("tooth_pitch_mm", "float", 2.0, "mm", "length of one tooth along the crease", minimum=MIN_FEATURE_MM,
+                maximum=MAX_LENGTH_MM),
             Key("tooth_depth_mm", "float", 1.5, "mm", "how far a tooth reaches across the crease line",
-                minimum=0.0, minimum_exclusive=True),
+                minimum=MIN_FEATURE_MM, maximum=MAX_LENGTH_MM),
             Key("side_clearance_mm", "float", 0.2, "mm",
                 "cutting clearance at the sides of each tooth and in the gaps of layers outside a fold",
-                minimum=0.0, minimum_exclusive=True),
+                minimum=MIN_FEATURE_MM, maximum=MAX_LENGTH_MM),
         ),
     ),
     Section(
@@ -237,10 +260,12 @@ SECTIONS: tuple[Section, ...] = (
         doc="The laminate, bottom to top, as `[[layers]]` tables. Giving any replaces the whole stack.",
         array=True,
         keys=(
-            Key("name", "str", REQUIRED, "", "layer name; also the output file stem (not pattern, manifest, "
-                "assembly or report)"),
+            Key("name", "str", REQUIRED, "", "layer name; also the output file stem: letters, digits, `_ - + .` "
+                "and inner spaces, at most 64 characters, not starting with a dot, unique without case, not "
+                "pattern, manifest, assembly, report, calibration or prediction"),
             Key("material", "str", REQUIRED, "", "material, for labels and the manifest"),
-            Key("thickness_mm", "float", REQUIRED, "mm", "layer thickness", minimum=0.0, minimum_exclusive=True),
+            Key("thickness_mm", "float", REQUIRED, "mm", "layer thickness", minimum=MIN_FEATURE_MM,
+                maximum=MAX_LENGTH_MM),
             Key("role", "str", REQUIRED, "", "what the layer does", choices=LAYER_ROLES),
         ),
         defaults=(
