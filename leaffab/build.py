@@ -23,28 +23,34 @@ def _json(obj) -> bytes:
     return (json.dumps(obj, indent=1, allow_nan=False) + "\n").encode()
 
 
-def build_outputs(design: Design, *, progress=lambda message: None) -> tuple[dict[str, bytes], list[str]]:
-    """(file name -> contents for every output, notes for the user) of :func:`build`."""
+def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None = None, dxf_version: str = "R2010",
+                  progress=lambda message: None) -> tuple[dict[str, bytes], list[str]]:
+    """(file name -> contents for every output, notes for the user) of :func:`build`.
+
+    ``formats`` and ``dxf_version`` are those of ``leaffab cut``; ``fold_to`` that of ``leaffab
+    pattern`` (None: the closed stable state)."""
+    from leaffab.exports.fold_target import chosen_fold_target, target_fold_json
     from leaffab.fabrication.cutset import cut_outputs, fabricate
     from leaffab.pattern import pattern_for
-    from leaffab.pattern.fold import fold_json
-    from leaffab.pattern.svg import crease_pattern_drawing
+    from leaffab.pattern.svg import crease_pattern_svg
     from leaffab.prediction.calibrated import design_calibration, from_cal_json
     from leaffab.prediction.threshold import NotBistableError, predict
     from leaffab.report.document import make_report
-    from leaffab.writers.svg import render_svg
 
     notes: list[str] = []
     progress("crease pattern")
     pattern = pattern_for(design)
     title = f"{design.name} crease pattern"
+    target, note = chosen_fold_target(design, fold_to, pattern=pattern)
+    if note:
+        notes.append(note)
     outputs = {
-        "pattern.fold": fold_json(pattern, title=title).encode(),
-        "pattern.svg": render_svg(crease_pattern_drawing(pattern, title=title)),
+        "pattern.fold": target_fold_json(pattern, target, title=title).encode(),
+        "pattern.svg": crease_pattern_svg(pattern, title=title),
     }
     progress("cut files")
     fab = fabricate(design)
-    cut = cut_outputs(design, fab=fab)
+    cut = cut_outputs(design, fab=fab, formats=formats, dxf_version=dxf_version)
     clash = sorted(set(cut) & set(outputs))
     if clash:
         raise AssertionError(f"cut files collide with other outputs: {clash}")
@@ -74,9 +80,10 @@ def build_outputs(design: Design, *, progress=lambda message: None) -> tuple[dic
     return outputs, notes
 
 
-def build(design: Design, outdir: Path, *, protect: tuple[Path, ...] = (), progress=lambda message: None
-          ) -> tuple[list[Path], list[str]]:
-    """Write every output for ``design`` into ``outdir``; returns (written paths, notes)."""
-    outputs, notes = build_outputs(design, progress=progress)
+def build(design: Design, outdir: Path, *, protect: tuple[Path, ...] = (), progress=lambda message: None,
+          **options) -> tuple[list[Path], list[str]]:
+    """Write every output for ``design`` into ``outdir``; returns (written paths, notes).
+    ``options`` are those of :func:`build_outputs`."""
+    outputs, notes = build_outputs(design, progress=progress, **options)
     progress(f"writing {len(outputs)} files to {outdir}")
     return atomic.write_many({outdir / name: data for name, data in sorted(outputs.items())}, protect=protect), notes

@@ -69,9 +69,10 @@ BLACK = (0, 0, 0)
 GREEN = (0, 255, 0)
 
 
-def fmt(x: float) -> str:
-    """Fixed float format for every written coordinate: 4 decimals (0.1 um), no negative zero."""
-    s = f"{x:.4f}"
+def fmt(x: float, digits: int = 4) -> str:
+    """Fixed float format for every written coordinate: ``digits`` decimals (default 4, 0.1 um),
+    trailing zeros dropped, no negative zero."""
+    s = f"{x:.{digits}f}"
     if s.startswith("-") and float(s) == 0.0:
         s = s[1:]
     return s.rstrip("0").rstrip(".") if "." in s else s

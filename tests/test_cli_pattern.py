@@ -39,10 +39,12 @@ def test_fold_file_has_counts_lengths_assignments_and_area(tmp_path_factory, n, 
     E = fold["edges_vertices"]
     assert (len(V), len(E), len(fold["faces_vertices"])) == (1 + 7 * n, 11 * n, 4 * n)
     assert V.shape[1] == 2
-    assert len(fold["edges_assignment"]) == len(fold["edges_foldAngle"]) == len(fold["leaffab:edges_role"]) == 11 * n
-    assert set(fold["edges_foldAngle"]) == {0.0}
+    assert len(fold["edges_assignment"]) == len(fold["edges_foldAngle"]) == len(fold["edges_leaffab:role"]) == 11 * n
+    # target angles carry the assignment's sign (tests/test_pattern_files.py checks their values)
+    for asg, ang in zip(fold["edges_assignment"], fold["edges_foldAngle"]):
+        assert {"M": ang < 0, "V": ang > 0, "B": ang == 0}[asg]
     by_role = {}
-    for (a, b), asg, role in zip(E, fold["edges_assignment"], fold["leaffab:edges_role"]):
+    for (a, b), asg, role in zip(E, fold["edges_assignment"], fold["edges_leaffab:role"]):
         by_role.setdefault(role, []).append((np.linalg.norm(V[a] - V[b]), asg))
     want = {"main_inner": (L1, "V", n), "main_outer": (Lo, "M", n), "sub": (L2, "V", 2 * n), "boundary": (L2, "M", n)}
     for role, (length, asg, count) in want.items():

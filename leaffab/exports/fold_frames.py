@@ -1,6 +1,8 @@
 """FOLD (spec 1.1) file of folded states: the first state is the key frame, every further path step
 a ``file_frames`` entry inheriting the topology. Each frame is a 3-D ``foldedForm`` in mm with the
-fold angle of every edge in degrees (positive valley, the FOLD convention and leaffab's)."""
+fold angle of every edge in degrees (positive valley, the FOLD convention and leaffab's). leaffab's
+per-vertex/edge/face data use the FOLD custom-property form (``edges_leaffab:role``, ...), as in
+:mod:`leaffab.pattern.fold`."""
 
 from __future__ import annotations
 
@@ -8,7 +10,7 @@ import json
 import math
 
 from leaffab import __version__
-from leaffab.pattern.fold import FOLD_SPEC
+from leaffab.pattern.fold import FOLD_SPEC, vertex_labels
 
 
 def _r(x: float) -> float:
@@ -40,12 +42,13 @@ def folded_fold_dict(pattern, frames, *, title: str) -> dict:
         "file_title": title,
         "file_classes": ["singleModel"] if len(frames) == 1 else ["animation"],
         **key,
+        "vertices_leaffab:point": vertex_labels(pattern),
         "edges_vertices": [[int(a), int(b)] for a, b in pattern.edges],
         "edges_assignment": list(pattern.edges_assignment),
         "faces_vertices": [list(map(int, f)) for f in pattern.faces],
-        "leaffab:edges_role": list(pattern.edges_role),
-        "leaffab:edges_cell": list(pattern.edges_cell),
-        "leaffab:faces_cell": list(pattern.faces_cell),
+        "edges_leaffab:role": list(pattern.edges_role),
+        "edges_leaffab:cell": list(pattern.edges_cell),
+        "faces_leaffab:cell": list(pattern.faces_cell),
     }
     if len(frames) > 1:
         out["file_frames"] = [

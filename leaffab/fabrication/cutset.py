@@ -194,10 +194,11 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
                        tuple(nominal), tuple(compensated))
 
 
-def cut_outputs(design, *, formats=("dxf", "svg"), kerf_mm: float | None = None, fab: Fabrication | None = None
-                ) -> dict[str, bytes]:
+def cut_outputs(design, *, formats=("dxf", "svg"), kerf_mm: float | None = None, fab: Fabrication | None = None,
+                dxf_version: str = "R2010") -> dict[str, bytes]:
     """File name -> contents: ``<layer>.<fmt>`` for every layer and format, ``manifest.json`` and
-    ``assembly.md``. ``fab`` reuses an already computed :func:`fabricate` result."""
+    ``assembly.md``. ``fab`` reuses an already computed :func:`fabricate` result; ``dxf_version``
+    is the DXF writer's (see :func:`leaffab.writers.get_writer`)."""
     from leaffab.fabrication.assembly import assembly_markdown
     from leaffab.fabrication.layout import layer_drawing
     from leaffab.fabrication.manifest import manifest_json
@@ -205,11 +206,12 @@ def cut_outputs(design, *, formats=("dxf", "svg"), kerf_mm: float | None = None,
 
     if fab is None:
         fab = fabricate(design, kerf_mm=kerf_mm)
+    writers = {fmt: get_writer(fmt, dxf_version=dxf_version) for fmt in formats}
     out: dict[str, bytes] = {}
     for lc in fab.compensated:
         drawing = layer_drawing(fab, lc, label=_label(design, lc.layer, fab.kerf_mm))
         for fmt in formats:
-            out[f"{lc.layer.name}.{fmt}"] = get_writer(fmt)(drawing)
+            out[f"{lc.layer.name}.{fmt}"] = writers[fmt](drawing)
     out["manifest.json"] = manifest_json(fab, formats=formats).encode()
     out["assembly.md"] = assembly_markdown(fab).encode()
     return out

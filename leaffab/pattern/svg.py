@@ -26,3 +26,15 @@ def crease_pattern_drawing(pattern: CreasePattern, *, title: str = "leaf-out cre
             DrawingLayer("BORDER", BLACK, tuple(groups["B"])),
         ),
     )
+
+
+DIGITS = 7
+"""Decimals of a mm in the pattern SVG: 1e-7 mm moves a 30 mm crease's direction by < 1e-8 rad, so
+flat-foldability checks at 1e-6 rad (Rabbit Ear's default) see the exact Miura vertices."""
+
+
+def crease_pattern_svg(pattern: CreasePattern, *, title: str = "leaf-out crease pattern") -> bytes:
+    """:func:`crease_pattern_drawing` as SVG bytes, at :data:`DIGITS` decimals."""
+    from leaffab.writers.svg import render_svg
+
+    return render_svg(crease_pattern_drawing(pattern, title=title), digits=DIGITS)

@@ -1,18 +1,24 @@
 """File writers behind one interface: ``render(drawing) -> bytes``.
 
-The writers are the only modules that touch ezdxf or svgwrite; the rest of leaffab builds
-:class:`~leaffab.drawing.Drawing` objects.
+The writers are the only modules that touch ezdxf, svgwrite or matplotlib's PDF backend; the rest
+of leaffab builds :class:`~leaffab.drawing.Drawing` objects. Every writer renders every layer and
+entity of a drawing in the order given.
 """
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Callable
 
 from leaffab.drawing import Drawing
 
+FORMATS = ("dxf", "svg")
+DXF_VERSIONS = ("R2010", "R12")
 
-def get_writer(fmt: str) -> Callable[[Drawing], bytes]:
-    """The renderer for a format name (``"svg"`` or ``"dxf"``)."""
+
+def get_writer(fmt: str, *, dxf_version: str = "R2010") -> Callable[[Drawing], bytes]:
+    """The renderer for a format name in :data:`FORMATS`; ``dxf_version`` (one of
+    :data:`DXF_VERSIONS`) applies to ``"dxf"``."""
     if fmt == "svg":
         from leaffab.writers.svg import render_svg
 
@@ -20,8 +26,5 @@ def get_writer(fmt: str) -> Callable[[Drawing], bytes]:
     if fmt == "dxf":
         from leaffab.writers.dxf import render_dxf
 
-        return render_dxf
+        return partial(render_dxf, version=dxf_version)
     raise ValueError(f"unknown format {fmt!r}")
-
-
-FORMATS = ("dxf", "svg")

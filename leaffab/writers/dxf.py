@@ -27,7 +27,7 @@ def _p(pt) -> tuple[float, float]:
     return (round(float(pt[0]), _DIGITS) + 0.0, round(float(pt[1]), _DIGITS) + 0.0)
 
 
-def render_dxf(drawing: Drawing) -> bytes:
+def render_dxf(drawing: Drawing, *, version: str = "R2010") -> bytes:
     """Render a drawing to DXF R2010 bytes (ASCII, UTF-8).
 
     ``$INSUNITS`` = 4 (mm) and ``$MEASUREMENT`` = 1 (metric) are set explicitly; one DXF layer per

@@ -20,11 +20,12 @@ def _hex(rgb: tuple[int, int, int]) -> str:
     return "#{:02x}{:02x}{:02x}".format(*rgb)
 
 
-def render_svg(drawing: Drawing, *, stroke_mm: float = HAIRLINE_MM) -> bytes:
+def render_svg(drawing: Drawing, *, stroke_mm: float = HAIRLINE_MM, digits: int = 4) -> bytes:
     """Render a drawing to SVG bytes.
 
     One user unit is one mm: ``width``/``height`` are given in mm and the viewBox spans the same
     numbers, so the file opens at true scale in Inkscape, browsers and laser-cutter software.
+    Coordinates carry ``digits`` decimals of a mm.
 
     Examples
     --------
@@ -37,7 +38,7 @@ def render_svg(drawing: Drawing, *, stroke_mm: float = HAIRLINE_MM) -> bytes:
     w, h = x1 - x0, y1 - y0
 
     def tx(p):
-        return (fmt(p[0] - x0), fmt(y1 - p[1]))
+        return (fmt(p[0] - x0, digits), fmt(y1 - p[1], digits))
 
     dwg = svgwrite.Drawing(size=(f"{fmt(w)}mm", f"{fmt(h)}mm"), profile="full", debug=False)
     dwg.attribs["viewBox"] = f"0 0 {fmt(w)} {fmt(h)}"
@@ -59,7 +60,7 @@ def render_svg(drawing: Drawing, *, stroke_mm: float = HAIRLINE_MM) -> bytes:
                 g.add(dwg.polygon(points=pts) if ent.closed else dwg.polyline(points=pts))
             elif isinstance(ent, Circle):
                 cx, cy = tx(ent.center)
-                g.add(dwg.circle(center=(cx, cy), r=fmt(ent.radius)))
+                g.add(dwg.circle(center=(cx, cy), r=fmt(ent.radius, digits)))
             elif isinstance(ent, Text):
                 x, y = tx(ent.insert)
                 t = dwg.text(ent.text, insert=(x, y), fill=color, stroke="none")

@@ -1,0 +1,94 @@
+"""The folded state a crease-pattern FOLD file asks its reader to fold to (issue 12).
+
+Origami Simulator folds every crease towards its ``edges_foldAngle`` (at 100 % "fold percent"), so
+the flat pattern carries the fold angles of one uniform state (DESIGN-NOTES section 4): the
+design's closed or open stable state, located by :func:`leaffab.energy.landscape.landscape` (the
+one definition of the minima in leaffab), or ``full``, the end of the closed branch
+(psi = pi/2 - alpha, the main creases folded shut).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from leaffab.errors import LeaffabError
+
+FOLD_TO = ("closed", "open", "full")
+
+
+@dataclass(frozen=True)
+class FoldTarget:
+    """One uniform state: its name (a :data:`FOLD_TO` entry), Euler angle and a sentence saying
+    where it comes from."""
+
+    name: str
+    psi_rad: float
+    description: str
+
+    @property
+    def psi_deg(self) -> float:
+        return math.degrees(self.psi_rad)
+
+
+def fold_target(design, which: str = "closed", *, pattern=None) -> FoldTarget:
+    """The uniform state ``which`` of ``design``.
+
+    Raises :class:`LeaffabError` when the design has no stable state in that phase (a monostable
+    design), naming ``--fold-to``.
+    """
+    from leaffab.kinematics.uniform import branch_limits
+
+    if which not in FOLD_TO:
+        raise LeaffabError(f"--fold-to {which}: expected one of {', '.join(FOLD_TO)}")
+    if which == "full":
+        psi = branch_limits(design.pattern.alpha_rad)[1]
+        return FoldTarget("full", psi, f"full: the end of the closed branch (psi = {math.degrees(psi):.4f} deg, "
+                          "main creases folded shut)")
+    from leaffab.energy.landscape import landscape
+
+    ls = landscape(design, pattern=pattern)
+    m = ls.closed_min if which == "closed" else ls.open_min
+    if m is None:
+        raise LeaffabError(f"--fold-to {which}: the design has no {which} stable state (its energy has no minimum "
+                           f"with psi {'>' if which == 'closed' else '<'} 0); choose another --fold-to")
+    return FoldTarget(which, m.psi_rad, f"the {which} stable state of the energy landscape "
+                      f"(psi = {m.psi_deg:.4f} deg)")
+
+
+def target_fold_angles_rad(pattern, psi_rad: float) -> np.ndarray:
+    """Fold angle of every edge of ``pattern`` at Euler angle ``psi_rad`` on the uniform path
+    (radians; 0 on the border)."""
+    from leaffab.kinematics.folded import edge_fold_angles
+    from leaffab.kinematics.uniform import rho_boundary, rho_main
+
+    n = pattern.n_cell
+    rm = np.full(n, float(rho_main(psi_rad, pattern.alpha_rad)))
+    rb = np.full(n, float(rho_boundary(psi_rad)))
+    return edge_fold_angles(pattern, rm, rb)
+
+
+def target_fold_json(pattern, target: FoldTarget, *, title: str) -> str:
+    """The flat pattern as FOLD JSON whose ``edges_foldAngle`` fold it to ``target``; the state is
+    named in ``frame_description`` and ``leaffab:fold_to``."""
+    from leaffab.pattern.fold import fold_json
+
+    return fold_json(
+        pattern, title=title, fold_angles_rad=target_fold_angles_rad(pattern, target.psi_rad),
+        fold_to={"state": target.name, "psi_deg": round(target.psi_deg, 9) + 0.0},
+        description=f"edges_foldAngle folds this pattern to {target.description}",
+    )
+
+
+def chosen_fold_target(design, which: str | None, *, pattern=None) -> tuple[FoldTarget, str | None]:
+    """(target, note): ``which`` as :func:`fold_target`; ``None`` means the closed stable state, or
+    ``full`` with a note saying so when the design has none."""
+    if which is not None:
+        return fold_target(design, which, pattern=pattern), None
+    try:
+        return fold_target(design, "closed", pattern=pattern), None
+    except LeaffabError:
+        return (fold_target(design, "full", pattern=pattern),
+                "the design has no closed stable state: pattern.fold folds to the end of the closed branch")
