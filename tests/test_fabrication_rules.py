@@ -121,8 +121,8 @@ def test_layer_name_of_another_output_is_refused(tmp_path, capsys):
 
 
 def test_unknown_format_is_refused(tmp_path, capsys):
-    err = _cut_error(tmp_path, capsys, _design(), "--format", "dxf,pdf")
-    assert "--format dxf,pdf" in err
+    err = _cut_error(tmp_path, capsys, _design(), "--format", "dxf,eps")
+    assert "--format dxf,eps" in err
 
 
 def test_short_crease_without_room_for_two_teeth_names_it(tmp_path, capsys):

@@ -16,16 +16,24 @@ def register(sub) -> None:
     common.add_design_argument(p, optional=True)
     p.add_argument("-o", "--output", default="leaffab-out", metavar="OUTDIR",
                    help="output folder (default: ./leaffab-out)")
+    from leaffab.commands.cut import add_format_arguments
+    from leaffab.commands.pattern import add_fold_to_argument
+
+    add_format_arguments(p)
+    add_fold_to_argument(p)
     p.set_defaults(run=run)
 
 
 def run(args) -> int:
-    from leaffab.build import build
-
     import sys
 
+    from leaffab.build import build
+    from leaffab.commands.cut import parse_formats
+
+    formats = parse_formats(args.format)
     design = common.load(args)
-    written, notes = build(design, Path(args.output), protect=common.inputs(args), progress=common.progress)
+    written, notes = build(design, Path(args.output), protect=common.inputs(args), progress=common.progress,
+                           formats=formats, fold_to=args.fold_to, dxf_version=args.dxf_version)
     for path in written:
         print(path)
     for note in notes:

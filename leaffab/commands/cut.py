@@ -7,17 +7,28 @@ from pathlib import Path
 from leaffab.commands import common
 from leaffab.errors import LeaffabError
 
-HELP = "write one laser-cut file per layer (DXF and/or SVG, mm), manifest.json and assembly.md"
+HELP = "write one laser-cut file per layer (DXF, SVG, PDF and/or LightBurn, mm), manifest.json and assembly.md"
 
 
 def register(sub) -> None:
     p = sub.add_parser("cut", help=HELP, description=HELP + ". Contours are kerf-compensated.")
     common.add_design_argument(p)
     p.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="output folder")
-    p.add_argument("--format", default="dxf,svg", metavar="dxf,svg",
-                   help="comma-separated file formats (default: dxf,svg)")
+    add_format_arguments(p)
     p.add_argument("--kerf", type=float, metavar="MM", help="laser kerf in mm (default: [fabrication].kerf_mm)")
     p.set_defaults(run=run)
+
+
+def add_format_arguments(p) -> None:
+    """``--format`` and ``--dxf-version``, shared with ``leaffab build``."""
+    from leaffab.writers import DXF_VERSIONS, FORMATS
+
+    p.add_argument("--format", default="dxf,svg", metavar=",".join(FORMATS),
+                   help="comma-separated cut-file formats: dxf, svg, pdf (one 1:1 vector page per layer), lbrn2 "
+                   "(one LightBurn project per layer) (default: dxf,svg)")
+    p.add_argument("--dxf-version", default=DXF_VERSIONS[0], choices=DXF_VERSIONS, metavar="|".join(DXF_VERSIONS),
+                   help="DXF flavour: R2010 (default), or R12 for older laser programs (labels as engraved "
+                   "polylines, no TEXT)")
 
 
 def parse_formats(text: str) -> tuple[str, ...]:
@@ -38,7 +49,7 @@ def run(args) -> int:
     if args.kerf is not None and not args.kerf >= 0:
         raise LeaffabError(f"--kerf {args.kerf:g}: expected a kerf width >= 0 mm")
     design = common.load(args)
-    outputs = cut_outputs(design, formats=formats, kerf_mm=args.kerf)
+    outputs = cut_outputs(design, formats=formats, kerf_mm=args.kerf, dxf_version=args.dxf_version)
     outdir = Path(args.output)
     for path in atomic.write_many({outdir / name: data for name, data in sorted(outputs.items())},
                                   protect=common.inputs(args)):

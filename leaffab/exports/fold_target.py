@@ -12,8 +12,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 from leaffab.errors import LeaffabError
 
 FOLD_TO = ("closed", "open", "full")
@@ -58,9 +56,11 @@ def fold_target(design, which: str = "closed", *, pattern=None) -> FoldTarget:
                       f"(psi = {m.psi_deg:.4f} deg)")
 
 
-def target_fold_angles_rad(pattern, psi_rad: float) -> np.ndarray:
+def target_fold_angles_rad(pattern, psi_rad: float):
     """Fold angle of every edge of ``pattern`` at Euler angle ``psi_rad`` on the uniform path
     (radians; 0 on the border)."""
+    import numpy as np
+
     from leaffab.kinematics.folded import edge_fold_angles
     from leaffab.kinematics.uniform import rho_boundary, rho_main
 

@@ -12,7 +12,8 @@ from typing import Callable
 
 from leaffab.drawing import Drawing
 
-FORMATS = ("dxf", "svg")
+FORMATS = ("dxf", "svg", "pdf", "lbrn2")
+"""Every cut-file format: DXF, SVG, one-page 1:1 PDF, LightBurn project."""
 DXF_VERSIONS = ("R2010", "R12")
 
 
@@ -27,4 +28,12 @@ def get_writer(fmt: str, *, dxf_version: str = "R2010") -> Callable[[Drawing], b
         from leaffab.writers.dxf import render_dxf
 
         return partial(render_dxf, version=dxf_version)
+    if fmt == "pdf":
+        from leaffab.writers.pdf import render_pdf
+
+        return render_pdf
+    if fmt == "lbrn2":
+        from leaffab.writers.lbrn2 import render_lbrn2
+
+        return render_lbrn2
     raise ValueError(f"unknown format {fmt!r}")

@@ -1,0 +1,228 @@
+"""`leaffab cut --format pdf,lbrn2 --dxf-version R12` (issue 12): laser files for the programs
+labs use, each read back by an independent reader (pypdf for PDF, xml.etree against the LightBurn
+project structure, ezdxf for R12) and compared with the R2010 DXF of the same layer."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import xml.etree.ElementTree as ET
+
+import ezdxf
+import pytest
+from pypdf import PdfReader
+from pypdf.generic import ContentStream
+
+from _cut_readback import cut_folder, read_dxf
+from leaffab.resources import template_path
+
+LAYERS = ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet"]
+PT_MM = 25.4 / 72
+COLOURS = {"CUT": (1, 0, 0), "FRAME": (0, 0, 1), "ENGRAVE": (0, 0, 0), "LINER": (0, 1, 0)}
+
+
+@pytest.fixture(scope="module")
+def new(tmp_path_factory):
+    return cut_folder(tmp_path_factory, template_path("paper-prototype"), "--format", "pdf,lbrn2,dxf",
+                      "--dxf-version", "R12")
+
+
+@pytest.fixture(scope="module")
+def ref(tmp_path_factory):
+    return cut_folder(tmp_path_factory, template_path("paper-prototype"))
+
+
+@pytest.fixture(scope="module")
+def manifest(ref):
+    return json.loads((ref / "manifest.json").read_text())
+
+
+def _square_side(points):
+    """Side of an axis-aligned square given as 4 or 5 (closed) points, else None."""
+    pts = list(dict.fromkeys((round(x, 6), round(y, 6)) for x, y in points))
+    if len(pts) != 4:
+        return None
+    xs, ys = sorted({p[0] for p in pts}), sorted({p[1] for p in pts})
+    if len(xs) != 2 or len(ys) != 2:
+        return None
+    w, h = xs[1] - xs[0], ys[1] - ys[0]
+    return w if abs(w - h) < 1e-6 else None
+
+
+def _dxf_bounds(layer_entities):
+    xs = [x for p in layer_entities for x in p[0::2]]
+    ys = [y for p in layer_entities for y in p[1::2]]
+    return min(xs), min(ys), max(xs), max(ys)
+
+
+# ---------------------------------------------------------------- PDF
+
+
+def _pdf_paths(path):
+    """(stroke RGB, line width pt, [points]) of every stroked subpath of the one page, plus the
+    operators seen."""
+    reader = PdfReader(path)
+    assert len(reader.pages) == 1
+    page = reader.pages[0]
+    ops = ContentStream(page.get_contents(), reader).operations
+    rgb, width, cur, subpaths, out, seen = None, None, [], [], [], set()
+    for operands, op in ops:
+        seen.add(op)
+        if op == b"RG":
+            rgb = tuple(float(v) for v in operands)
+        elif op == b"G":
+            rgb = (float(operands[0]),) * 3
+        elif op == b"w":
+            width = float(operands[0])
+        elif op == b"m":
+            cur = [(float(operands[0]), float(operands[1]))]
+            subpaths.append(cur)
+        elif op == b"l":
+            cur.append((float(operands[0]), float(operands[1])))
+        elif op == b"c":
+            cur.append((float(operands[4]), float(operands[5])))
+        elif op in (b"S", b"s"):
+            out.extend((rgb, width, sp) for sp in subpaths)
+            subpaths = []
+        elif op in (b"f", b"F", b"B", b"b", b"n"):
+            subpaths = []
+    return reader, page, out, seen
+
+
+@pytest.mark.parametrize("layer", LAYERS)
+def test_pdf_is_one_vector_page_at_true_scale_with_hairlines_in_layer_colours(new, ref, manifest, layer):
+    reader, page, paths, ops = _pdf_paths(new / f"{layer}.pdf")
+    # page = the drawing's extent: the frame plus half a kerf on every side
+    x0, y0, x1, y1 = manifest["frame_mm"]
+    k = manifest["kerf_mm"]
+    box = [float(v) for v in page.mediabox]
+    assert box[0] == 0 and box[1] == 0
+    assert box[2] * PT_MM == pytest.approx(x1 - x0 + k, abs=1e-3)
+    assert box[3] * PT_MM == pytest.approx(y1 - y0 + k, abs=1e-3)
+    assert b"cm" not in ops and b"Tj" not in ops and b"TJ" not in ops and b"Do" not in ops  # no scaling, text, images
+    assert all(w == pytest.approx(0.025 / PT_MM, rel=1e-6) for _, w, _ in paths)  # 0.025 mm hairlines
+    _, polys, lines, circles, _ = read_dxf(ref / f"{layer}.dxf")
+    colours = {rgb for rgb, _, _ in paths}
+    want = {COLOURS[name] for name, ps in polys.items() if ps} | {COLOURS["FRAME"]}
+    assert colours == want
+    # every CUT polyline and line of the DXF is one red subpath; the FRAME rectangle and circles blue
+    red = [sp for rgb, _, sp in paths if rgb == COLOURS["CUT"]]
+    assert len(red) == len(polys["CUT"]) + sum(1 for name, _ in lines if name == "CUT")
+    # and they sit where the DXF has them, shifted so the page starts at the drawing's corner
+    ox, oy = x0 - k / 2, y0 - k / 2
+    dxf_cut = [c for p in polys["CUT"] for c in p.bounds]
+    pdf_x = [x * PT_MM + ox for sp in red for x, _ in sp]
+    pdf_y = [y * PT_MM + oy for sp in red for _, y in sp]
+    assert min(pdf_x) == pytest.approx(min(dxf_cut[0::4]), abs=1e-4)
+    assert max(pdf_y) == pytest.approx(max(dxf_cut[3::4]), abs=1e-4)
+    sides = [_square_side([(x * PT_MM, y * PT_MM) for x, y in sp]) for rgb, _, sp in paths if rgb == COLOURS["ENGRAVE"]]
+    assert [s for s in sides if s is not None] == [pytest.approx(10.0, abs=1e-5)]
+    assert "/CreationDate" not in reader.metadata and "/ModDate" not in reader.metadata
+
+
+def test_pdf_and_lbrn2_and_r12_reruns_are_byte_identical(new, tmp_path_factory):
+    again = cut_folder(tmp_path_factory, template_path("paper-prototype"), "--format", "pdf,lbrn2,dxf",
+                       "--dxf-version", "R12")
+    for layer in LAYERS:
+        for ext in ("pdf", "lbrn2", "dxf"):
+            assert (new / f"{layer}.{ext}").read_bytes() == (again / f"{layer}.{ext}").read_bytes(), (layer, ext)
+    assert b"CreationDate" not in (new / "pet.pdf").read_bytes()
+
+
+# ---------------------------------------------------------------- LightBurn
+
+
+def _verts(text):
+    return [(float(x), float(y)) for x, y in re.findall(r"V(-?[\d.e+-]+) (-?[\d.e+-]+)(?:c0x1c1x1)?", text)]
+
+
+@pytest.mark.parametrize("layer", LAYERS)
+def test_lbrn2_is_a_lightburn_project_with_one_cut_setting_per_dxf_layer_in_cut_order(new, ref, layer):
+    root = ET.parse(new / f"{layer}.lbrn2").getroot()
+    assert root.tag == "LightBurnProject" and root.get("FormatVersion") == "1"
+    settings = root.findall("CutSetting")
+    assert all(cs.get("type") == "Cut" for cs in settings)
+    names = [cs.find("name").get("Value") for cs in settings]
+    index = {cs.find("name").get("Value"): int(cs.find("index").get("Value")) for cs in settings}
+    priority = [int(cs.find("priority").get("Value")) for cs in settings]
+    doc = ezdxf.readfile(ref / f"{layer}.dxf")
+    dxf_layers = [ly.dxf.name for ly in doc.layers if ly.dxf.name not in ("0", "Defpoints")]
+    assert names == dxf_layers and priority == sorted(priority) and len(set(index.values())) == len(names)
+    # LightBurn palette: 00 black, 01 blue, 02 red, 03 green, as the DXF layers' colours
+    assert {k: index[k] for k in names} == {k: {"CUT": 2, "FRAME": 1, "ENGRAVE": 0, "LINER": 3}[k] for k in names}
+    by_index: dict[int, list] = {}
+    for shape in root.findall("Shape"):
+        by_index.setdefault(int(shape.get("CutIndex")), []).append(shape)
+        if shape.get("Type") == "Path":
+            verts = _verts(shape.find("VertList").text)
+            prims = re.findall(r"L(\d+) (\d+)", shape.find("PrimList").text)
+            assert prims and all(int(a) < len(verts) and int(b) < len(verts) for a, b in prims)
+            assert shape.find("XForm").text == "1 0 0 1 0 0"
+        else:
+            assert shape.get("Type") == "Ellipse"
+    assert set(by_index) <= set(index.values())
+    ids = [s.get("VertID") for s in root.findall("Shape") if s.get("Type") == "Path"]
+    assert len(ids) == len(set(ids))
+    _, polys, lines, circles, _ = read_dxf(ref / f"{layer}.dxf")
+    n_cut = len(polys["CUT"]) + sum(1 for name, _ in lines if name == "CUT")
+    assert len(by_index[index["CUT"]]) == n_cut
+    holes = [s for s in by_index[index["FRAME"]] if s.get("Type") == "Ellipse"]
+    assert sorted(float(s.get("Rx")) for s in holes) == pytest.approx(sorted(r for _, _, r in circles), abs=1e-6)
+    sides = [_square_side(_verts(s.find("VertList").text)) for s in by_index[index["ENGRAVE"]]
+             if s.get("Type") == "Path"]
+    assert [s for s in sides if s is not None] == [pytest.approx(10.0, abs=1e-5)]
+
+
+# ---------------------------------------------------------------- DXF R12
+
+
+@pytest.mark.parametrize("layer", LAYERS)
+def test_r12_dxf_has_no_text_and_the_same_geometry_as_r2010(new, ref, layer):
+    doc = ezdxf.readfile(new / f"{layer}.dxf")
+    assert doc.dxfversion == "AC1009" and doc.header["$ACADVER"] == "AC1009"
+    msp = doc.modelspace()
+    types = {e.dxftype() for e in msp}
+    assert not types & {"TEXT", "MTEXT", "ATTRIB", "INSERT", "LWPOLYLINE"}
+    by_layer: dict[str, list] = {}
+    for e in msp:
+        if e.dxftype() == "POLYLINE":
+            assert e.is_closed
+            by_layer.setdefault(e.dxf.layer, []).append([(v.dxf.location.x, v.dxf.location.y) for v in e.vertices])
+    _, polys, lines, circles, texts = read_dxf(ref / f"{layer}.dxf")
+    assert len(by_layer["CUT"]) == len(polys["CUT"])
+    area_r12 = sum(abs(_shoelace(p)) for p in by_layer["CUT"])
+    assert area_r12 == pytest.approx(sum(p.area for p in polys["CUT"]), rel=1e-9)
+    assert sum(1 for e in msp if e.dxftype() == "CIRCLE") == len(circles)
+    sides = [_square_side(p) for p in by_layer["ENGRAVE"]]
+    assert [s for s in sides if s is not None] == [pytest.approx(10.0, abs=1e-6)]
+    # the labels became engraved outlines: many glyph contours, none where R2010 had TEXT alone
+    glyphs = [p for p, s in zip(by_layer["ENGRAVE"], sides) if s is None]
+    assert len(texts) == 2 and len(glyphs) >= sum(len(t.replace(" ", "")) for _, t in texts) // 2
+    assert doc.layers.get("CUT").dxf.color == 1 and doc.layers.get("FRAME").dxf.color == 5
+
+
+def _shoelace(pts):
+    return 0.5 * sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(pts, pts[1:] + pts[:1]))
+
+
+# ---------------------------------------------------------------- CLI
+
+
+def test_unknown_format_names_every_accepted_one(tmp_path, run_cli):
+    code, _, err = run_cli("cut", template_path("paper-prototype"), "-o", tmp_path / "o", "--format", "pdf,eps")
+    assert code == 2 and err.count("\n") == 1 and all(f in err for f in ("dxf", "svg", "pdf", "lbrn2"))
+    assert not (tmp_path / "o").exists()
+
+
+def test_build_writes_no_new_format_by_default_and_the_chosen_ones_with_format(tmp_path, run_cli):
+    code, _, err = run_cli("build", template_path("paper-prototype"), "-o", tmp_path / "b", "--format", "pdf,lbrn2",
+                           "--fold-to", "full")
+    assert code == 0, err
+    names = {p.name for p in (tmp_path / "b").iterdir()}
+    assert {f"{n}.{e}" for n in LAYERS for e in ("pdf", "lbrn2")} <= names
+    assert not any(n.endswith(".dxf") or n.endswith(".lbrn2") and n.startswith("pattern") for n in names)
+    assert not {f"{n}.svg" for n in LAYERS} & names and "pattern.svg" in names
+    assert json.loads((tmp_path / "b" / "pattern.fold").read_text())["leaffab:fold_to"]["state"] == "full"
+    manifest = json.loads((tmp_path / "b" / "manifest.json").read_text())
+    assert manifest["layers"][0]["files"] == [f"{LAYERS[0]}.pdf", f"{LAYERS[0]}.lbrn2"]
