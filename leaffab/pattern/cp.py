@@ -1,5 +1,5 @@
-"""ORIPA crease-pattern text (``.cp``): one line ``type x1 y1 x2 y2`` per crease, read by ORIPA,
-Oriedita and Rabbit Ear.
+"""ORIPA crease-pattern text (``.cp``): one line ``type x1 y1 x2 y2`` per edge, the crease-pattern
+format of ORIPA and Oriedita.
 
 Line types follow ORIPA's ``OriLine``: 1 cut/border, 2 mountain, 3 valley (the FOLD library's
 ``oripa.type2fold`` maps them to B, M, V the same way). Coordinates are the FOLD file's: mm, O at
