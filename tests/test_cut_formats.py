@@ -62,7 +62,7 @@ def _dxf_bounds(layer_entities):
 def _pdf_paths(path):
     """(stroke RGB, line width pt, [points]) of every stroked subpath of the one page, plus the
     operators seen."""
-    reader = PdfReader(path)
+    reader = PdfReader(path, strict=True)  # a broken xref or object table fails here
     assert len(reader.pages) == 1
     page = reader.pages[0]
     ops = ContentStream(page.get_contents(), reader).operations

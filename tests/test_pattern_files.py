@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 SVG = "{http://www.w3.org/2000/svg}"
@@ -59,6 +61,23 @@ def test_fold_angles_are_the_uniform_state_with_the_assignments_sign(tmp_path, r
         assert ang == pytest.approx(want[role], abs=1e-6), role
         # FOLD: the sign of edges_foldAngle matches edges_assignment (M negative, V positive, else 0)
         assert {"M": ang < 0, "V": ang > 0, "B": ang == 0, "F": ang == 0}[asg], (role, asg, ang)
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(3, 24), t=st.floats(-1.0, 1.0).filter(lambda t: abs(t) > 1e-6),
+       L1=st.floats(5, 300), L2=st.floats(5, 300))
+def test_target_angles_follow_the_uniform_path_on_both_branches_for_any_n(n, t, L1, L2):
+    from leaffab.exports.fold_target import target_fold_angles_rad
+    from leaffab.pattern import leaf_out_pattern
+
+    alpha = math.pi / n
+    psi = t * (math.pi / 2 - alpha) if t > 0 else -t * -math.pi / 2  # anywhere on either branch
+    pattern = leaf_out_pattern(n, L1, L2)
+    want = _uniform_angles_deg(psi, alpha)
+    got = np.degrees(target_fold_angles_rad(pattern, psi))
+    for role, asg, ang in zip(pattern.edges_role, pattern.edges_assignment, got):
+        assert ang == pytest.approx(want[role], abs=1e-7), (role, psi)
+        assert {"M": ang < 0, "V": ang > 0, "B": ang == 0}[asg], (role, asg, ang)
 
 
 def test_prototype_closed_state_is_the_angles_origami_simulator_reproduced(tmp_path, run_cli):
