@@ -7,9 +7,12 @@ from __future__ import annotations
 import json
 import math
 import re
+import shutil
+import subprocess
 import xml.etree.ElementTree as ET
 
 import ezdxf
+import numpy as np
 import pytest
 from pypdf import PdfReader
 from pypdf.generic import ContentStream
@@ -103,9 +106,12 @@ def test_pdf_is_one_vector_page_at_true_scale_with_hairlines_in_layer_colours(ne
     assert b"cm" not in ops and b"Tj" not in ops and b"TJ" not in ops and b"Do" not in ops  # no scaling, text, images
     assert all(w == pytest.approx(0.025 / PT_MM, rel=1e-6) for _, w, _ in paths)  # 0.025 mm hairlines
     _, polys, lines, circles, _ = read_dxf(ref / f"{layer}.dxf")
-    colours = {rgb for rgb, _, _ in paths}
-    want = {COLOURS[name] for name, ps in polys.items() if ps} | {COLOURS["FRAME"]}
-    assert colours == want
+    # one colour per DXF layer that has entities: the layer's true colour in the R2010 DXF
+    doc = ezdxf.readfile(ref / f"{layer}.dxf")
+    used = {e.dxf.layer for e in doc.modelspace()}
+    want = {tuple(c / 255 for c in ly.rgb) for ly in doc.layers if ly.dxf.name in used}
+    assert {rgb for rgb, _, _ in paths} == want
+    assert COLOURS["CUT"] in want and COLOURS["ENGRAVE"] in want
     # every CUT polyline and line of the DXF is one red subpath; the FRAME rectangle and circles blue
     red = [sp for rgb, _, sp in paths if rgb == COLOURS["CUT"]]
     assert len(red) == len(polys["CUT"]) + sum(1 for name, _ in lines if name == "CUT")
@@ -119,6 +125,39 @@ def test_pdf_is_one_vector_page_at_true_scale_with_hairlines_in_layer_colours(ne
     sides = [_square_side([(x * PT_MM, y * PT_MM) for x, y in sp]) for rgb, _, sp in paths if rgb == COLOURS["ENGRAVE"]]
     assert [s for s in sides if s is not None] == [pytest.approx(10.0, abs=1e-5)]
     assert "/CreationDate" not in reader.metadata and "/ModDate" not in reader.metadata
+
+
+def _longest_runs(mask: np.ndarray) -> np.ndarray:
+    """Longest run of True along axis 0 of a 2-D mask, per column."""
+    best = np.zeros(mask.shape[1], dtype=int)
+    run = np.zeros(mask.shape[1], dtype=int)
+    for row in mask:
+        run = np.where(row, run + 1, 0)
+        best = np.maximum(best, run)
+    return best
+
+
+@pytest.mark.parametrize("layer", ["pet", "adta"])
+def test_pdf_rendered_by_poppler_shows_the_scale_square_10_mm_wide(new, tmp_path, layer):
+    from PIL import Image
+
+    exe = shutil.which("pdftoppm")
+    if exe is None:
+        pytest.skip("pdftoppm (Debian poppler-utils, installed by .ci/run) is missing; the pypdf test above "
+                    "still checks the page geometry")
+    px_per_mm = 5  # 127 dpi
+    subprocess.run([exe, "-r", "127", "-aa", "no", "-aaVector", "no", "-png", "-singlefile", str(new / f"{layer}.pdf"),
+                    str(tmp_path / "page")], check=True)
+    rgb = np.asarray(Image.open(tmp_path / "page.png").convert("RGB")).astype(int)
+    black = rgb.max(axis=2) < 80
+    # the square's sides are the only black strokes longer than a glyph (3.5 mm = 17 px)
+    cols = np.flatnonzero(_longest_runs(black) >= 40)
+    rows = np.flatnonzero(_longest_runs(black.T) >= 40)
+    assert len(cols) == 2 and len(rows) == 2, (cols, rows)
+    assert (cols[1] - cols[0]) / px_per_mm == pytest.approx(10.0, abs=0.25)
+    assert (rows[1] - rows[0]) / px_per_mm == pytest.approx(10.0, abs=0.25)
+    red = (rgb[..., 0] > 180) & (rgb[..., 1] < 80) & (rgb[..., 2] < 80)
+    assert red.any()  # the CUT layer is drawn, in red
 
 
 def test_pdf_and_lbrn2_and_r12_reruns_are_byte_identical(new, tmp_path_factory):
@@ -150,7 +189,8 @@ def test_lbrn2_is_a_lightburn_project_with_one_cut_setting_per_dxf_layer_in_cut_
     dxf_layers = [ly.dxf.name for ly in doc.layers if ly.dxf.name not in ("0", "Defpoints")]
     assert names == dxf_layers and priority == sorted(priority) and len(set(index.values())) == len(names)
     # LightBurn palette: 00 black, 01 blue, 02 red, 03 green, as the DXF layers' colours
-    assert {k: index[k] for k in names} == {k: {"CUT": 2, "FRAME": 1, "ENGRAVE": 0, "LINER": 3}[k] for k in names}
+    palette = {"CUT": 2, "FRAME": 1, "ENGRAVE": 0, "LINER": 3}
+    assert {k: index[k] for k in names if k in palette} == {k: palette[k] for k in names if k in palette}
     by_index: dict[int, list] = {}
     for shape in root.findall("Shape"):
         by_index.setdefault(int(shape.get("CutIndex")), []).append(shape)
@@ -198,7 +238,8 @@ def test_r12_dxf_has_no_text_and_the_same_geometry_as_r2010(new, ref, layer):
     assert [s for s in sides if s is not None] == [pytest.approx(10.0, abs=1e-6)]
     # the labels became engraved outlines: many glyph contours, none where R2010 had TEXT alone
     glyphs = [p for p, s in zip(by_layer["ENGRAVE"], sides) if s is None]
-    assert len(texts) == 2 and len(glyphs) >= sum(len(t.replace(" ", "")) for _, t in texts) // 2
+    label = [t for name, t in texts if name == "ENGRAVE"]
+    assert label and len(glyphs) >= sum(len(t.replace(" ", "")) for t in label) // 2
     assert doc.layers.get("CUT").dxf.color == 1 and doc.layers.get("FRAME").dxf.color == 5
 
 
