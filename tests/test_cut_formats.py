@@ -221,6 +221,8 @@ def test_lbrn2_is_a_lightburn_project_with_one_cut_setting_per_dxf_layer_in_cut_
 def test_r12_dxf_has_no_text_and_the_same_geometry_as_r2010(new, ref, layer):
     doc = ezdxf.readfile(new / f"{layer}.dxf")
     assert doc.dxfversion == "AC1009" and doc.header["$ACADVER"] == "AC1009"
+    auditor = doc.audit()
+    assert not auditor.has_errors, [str(e.message) for e in auditor.errors]
     msp = doc.modelspace()
     types = {e.dxftype() for e in msp}
     assert not types & {"TEXT", "MTEXT", "ATTRIB", "INSERT", "LWPOLYLINE"}
