@@ -115,6 +115,11 @@ def test_pdf_is_one_vector_page_at_true_scale_with_hairlines_in_layer_colours(ne
     # every CUT polyline and line of the DXF is one red subpath; the FRAME rectangle and circles blue
     red = [sp for rgb, _, sp in paths if rgb == COLOURS["CUT"]]
     assert len(red) == len(polys["CUT"]) + sum(1 for name, _ in lines if name == "CUT")
+    # with every vertex (no path simplification): a closed subpath repeats its first point
+    counts = sorted(len(sp) - (len(sp) > 2 and sp[0] == sp[-1]) for sp in red)
+    want_counts = sorted([len(p.exterior.coords) - 1 for p in polys["CUT"]] +
+                         [2 for name, _ in lines if name == "CUT"])
+    assert counts == want_counts
     # and they sit where the DXF has them, shifted so the page starts at the drawing's corner
     ox, oy = x0 - k / 2, y0 - k / 2
     dxf_cut = [c for p in polys["CUT"] for c in p.bounds]
@@ -258,13 +263,14 @@ def test_unknown_format_names_every_accepted_one(tmp_path, run_cli):
     assert not (tmp_path / "o").exists()
 
 
-def test_build_writes_no_new_format_by_default_and_the_chosen_ones_with_format(tmp_path, run_cli):
+def test_build_format_writes_the_chosen_formats_instead_of_dxf_and_svg(tmp_path, run_cli):
+    # (without --format, build writes exactly dxf and svg: test_report_build checks its whole file set)
     code, _, err = run_cli("build", template_path("paper-prototype"), "-o", tmp_path / "b", "--format", "pdf,lbrn2",
                            "--fold-to", "full")
     assert code == 0, err
     names = {p.name for p in (tmp_path / "b").iterdir()}
     assert {f"{n}.{e}" for n in LAYERS for e in ("pdf", "lbrn2")} <= names
-    assert not any(n.endswith(".dxf") or n.endswith(".lbrn2") and n.startswith("pattern") for n in names)
+    assert not any(n.endswith(".dxf") for n in names)
     assert not {f"{n}.svg" for n in LAYERS} & names and "pattern.svg" in names
     assert json.loads((tmp_path / "b" / "pattern.fold").read_text())["leaffab:fold_to"]["state"] == "full"
     manifest = json.loads((tmp_path / "b" / "manifest.json").read_text())

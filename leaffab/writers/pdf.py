@@ -42,7 +42,8 @@ def render_pdf(drawing: Drawing, *, stroke_mm: float = HAIRLINE_MM) -> bytes:
     x0, y0, x1, y1 = drawing.bounds_mm
     w, h = x1 - x0, y1 - y0
     lw = stroke_mm / MM_PER_INCH * PT_PER_INCH
-    with matplotlib.rc_context({"path.simplify": False, "pdf.compression": 6, "pdf.fonttype": 42}):
+    # matplotlib simplifies long open paths (128+ vertices) by default, dropping nearly collinear vertices
+    with matplotlib.rc_context({"path.simplify": False, "pdf.compression": 6}):
         fig = Figure(figsize=(w / MM_PER_INCH, h / MM_PER_INCH), dpi=72)
         FigureCanvasPdf(fig)
         fig.patch.set_visible(False)  # no white page fill: a driver would see a filled rectangle
