@@ -145,12 +145,17 @@ def test_simulate_and_shape_fold_files_use_the_same_custom_property_form(tmp_pat
     _check_aligned(json.loads((tmp_path / "c.fold").read_text()))
 
 
-def test_fold_reference_library_keeps_custom_edge_data_aligned_after_removing_an_edge(tmp_path, run_cli):
+def _node_with(package: str) -> str:
     node = shutil.which("node")
     if node is None:
-        pytest.skip("node is not installed, so the FOLD reference library (npm fold) cannot run")
-    if not (JS / "node_modules" / "fold").is_dir():
-        pytest.skip("tests/js/node_modules/fold missing: run `npm ci --prefix tests/js` (.ci/run does)")
+        pytest.skip(f"node is not installed, so npm {package} cannot run")
+    if not (JS / "node_modules" / package).is_dir():
+        pytest.skip(f"tests/js/node_modules/{package} missing: run `npm ci --prefix tests/js` (.ci/run does)")
+    return node
+
+
+def test_fold_reference_library_keeps_custom_edge_data_aligned_after_removing_an_edge(tmp_path, run_cli):
+    node = _node_with("fold")
     code, _, err = run_cli("pattern", _templates()["paper-prototype"], "-o", tmp_path / "p.fold")
     fold = json.loads((tmp_path / "p.fold").read_text())
     r = subprocess.run([node, str(JS / "fold_remove_edge.js"), str(tmp_path / "p.fold")], capture_output=True,
@@ -229,3 +234,32 @@ def test_cp_reruns_are_byte_identical_and_refuse_fold_to(tmp_path, run_cli):
     assert (tmp_path / "a.cp").read_bytes() == (tmp_path / "b.cp").read_bytes()
     code, _, err = run_cli("pattern", p, "-o", tmp_path / "c.cp", "--fold-to", "open")
     assert code == 2 and err.startswith("leaffab: error: --fold-to") and not (tmp_path / "c.cp").exists()
+
+
+def test_rabbit_ear_finds_kawasaki_everywhere_and_maekawa_failing_only_at_the_centre(tmp_path, run_cli):
+    """Rabbit Ear 0.9.32 at its default tolerance (1e-6) on the graph of the SVG as written; the issue
+    found Kawasaki failing at all 6 interior vertices with 4 decimals. O (degree 2n, n mountain and n
+    valley creases) is not flat-foldable by design, so Maekawa fails there and only there."""
+    node = _node_with("rabbit-ear")
+    svg = tmp_path / "p.svg"
+    assert run_cli("pattern", _templates()["paper-prototype"], "-o", tmp_path / "p.fold", "--svg", svg)[0] == 0
+    index: dict[tuple, int] = {}
+    graph = {"vertices_coords": [], "edges_vertices": [], "edges_assignment": []}
+    for asg, a, b in _svg_segments(svg):
+        ends = []
+        for p in (a, b):
+            key = (round(p[0], 4), round(p[1], 4))
+            if key not in index:
+                index[key] = len(graph["vertices_coords"])
+                graph["vertices_coords"].append(list(p))
+            ends.append(index[key])
+        graph["edges_vertices"].append(ends)
+        graph["edges_assignment"].append(asg)
+    (tmp_path / "g.json").write_text(json.dumps(graph))
+    r = subprocess.run([node, str(JS / "rabbit_ear_validate.js"), str(tmp_path / "g.json")], capture_output=True,
+                       text=True, check=True)
+    got = json.loads(r.stdout)
+    degree = np.bincount(np.array(graph["edges_vertices"]).ravel())
+    centre = int(np.argmax(degree))
+    assert degree[centre] == 10  # O of the n = 5 prototype
+    assert got == {"kawasaki": [], "maekawa": [centre]}
