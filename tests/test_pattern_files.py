@@ -83,9 +83,11 @@ def test_target_angles_follow_the_uniform_path_on_both_branches_for_any_n(n, t, 
 def test_prototype_closed_state_is_the_angles_origami_simulator_reproduced(tmp_path, run_cli):
     # issue 12: Origami Simulator folded the file with these angles to 129.3 / -129.8 / 138.1 / -71.8
     code, _, err = run_cli("pattern", _templates()["paper-prototype"], "-o", tmp_path / "p.fold")
+    assert code == 0, err
     fold = json.loads((tmp_path / "p.fold").read_text())
     by_role = dict(zip(fold["edges_leaffab:role"], fold["edges_foldAngle"]))
-    assert [round(by_role[r], 1) for r in ("main_inner", "main_outer", "sub", "boundary")] == [129.8, -129.8, 138.5, -71.8]
+    got = [round(by_role[r], 1) for r in ("main_inner", "main_outer", "sub", "boundary")]
+    assert got == [129.8, -129.8, 138.5, -71.8]
 
 
 def test_monostable_design_without_a_closed_state_refuses_closed_and_defaults_to_full(tmp_path, run_cli):
@@ -157,6 +159,7 @@ def _node_with(package: str) -> str:
 def test_fold_reference_library_keeps_custom_edge_data_aligned_after_removing_an_edge(tmp_path, run_cli):
     node = _node_with("fold")
     code, _, err = run_cli("pattern", _templates()["paper-prototype"], "-o", tmp_path / "p.fold")
+    assert code == 0, err
     fold = json.loads((tmp_path / "p.fold").read_text())
     r = subprocess.run([node, str(JS / "fold_remove_edge.js"), str(tmp_path / "p.fold")], capture_output=True,
                        text=True, check=True)

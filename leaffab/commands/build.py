@@ -5,6 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from leaffab.commands import common
+from leaffab.commands.cut import add_format_arguments
+from leaffab.commands.pattern import add_fold_to_argument
 
 HELP = ("build everything for a design into one folder (crease pattern FOLD and SVG, per-layer cut files, "
         "manifest.json, assembly.md, calibration from the design's [calibration] data, prediction.json and "
@@ -16,9 +18,6 @@ def register(sub) -> None:
     common.add_design_argument(p, optional=True)
     p.add_argument("-o", "--output", default="leaffab-out", metavar="OUTDIR",
                    help="output folder (default: ./leaffab-out)")
-    from leaffab.commands.cut import add_format_arguments
-    from leaffab.commands.pattern import add_fold_to_argument
-
     add_format_arguments(p)
     add_fold_to_argument(p)
     p.set_defaults(run=run)

@@ -17,6 +17,10 @@ from leaffab.errors import LeaffabError
 FOLD_TO = ("closed", "open", "full")
 
 
+class NoStableStateError(LeaffabError):
+    """The design's energy has no minimum in the phase asked for."""
+
+
 @dataclass(frozen=True)
 class FoldTarget:
     """One uniform state: its name (a :data:`FOLD_TO` entry), Euler angle and a sentence saying
@@ -34,8 +38,8 @@ class FoldTarget:
 def fold_target(design, which: str = "closed", *, pattern=None) -> FoldTarget:
     """The uniform state ``which`` of ``design``.
 
-    Raises :class:`LeaffabError` when the design has no stable state in that phase (a monostable
-    design), naming ``--fold-to``.
+    Raises :class:`NoStableStateError` (a :class:`LeaffabError`) naming ``--fold-to`` when the design
+    has no stable state in that phase (a monostable design).
     """
     from leaffab.kinematics.uniform import branch_limits
 
@@ -50,8 +54,8 @@ def fold_target(design, which: str = "closed", *, pattern=None) -> FoldTarget:
     ls = landscape(design, pattern=pattern)
     m = ls.closed_min if which == "closed" else ls.open_min
     if m is None:
-        raise LeaffabError(f"--fold-to {which}: the design has no {which} stable state (its energy has no minimum "
-                           f"with psi {'>' if which == 'closed' else '<'} 0); choose another --fold-to")
+        raise NoStableStateError(f"--fold-to {which}: the design has no {which} stable state (its energy has no "
+                                 f"minimum with psi {'>' if which == 'closed' else '<'} 0); choose another --fold-to")
     return FoldTarget(which, m.psi_rad, f"the {which} stable state of the energy landscape "
                       f"(psi = {m.psi_deg:.4f} deg)")
 
@@ -89,6 +93,6 @@ def chosen_fold_target(design, which: str | None, *, pattern=None) -> tuple[Fold
         return fold_target(design, which, pattern=pattern), None
     try:
         return fold_target(design, "closed", pattern=pattern), None
-    except LeaffabError:
+    except NoStableStateError:
         return (fold_target(design, "full", pattern=pattern),
                 "the design has no closed stable state: pattern.fold folds to the end of the closed branch")

@@ -88,4 +88,5 @@ def render_lbrn2(drawing: Drawing) -> bytes:
     ET.SubElement(root, "Notes", {"ShowOnLoad": "0", "Notes": f"{drawing.title} (leaffab {__version__}); "
                                   "1 unit = 1 mm; set power and speed per layer"})
     ET.indent(root, space="    ")
-    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8", xml_declaration=False) + b"\n"
+    body = ET.tostring(root, encoding="utf-8", xml_declaration=False)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + body + b"\n"
