@@ -5,6 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from leaffab.commands import common
+from leaffab.commands.cut import add_format_arguments
+from leaffab.commands.pattern import add_fold_to_argument
 
 HELP = ("build everything for a design into one folder (crease pattern FOLD and SVG, per-layer cut files, "
         "manifest.json, assembly.md, calibration from the design's [calibration] data, prediction.json and "
@@ -16,17 +18,22 @@ def register(sub) -> None:
     common.add_design_argument(p, optional=True)
     p.add_argument("-o", "--output", default="leaffab-out", metavar="OUTDIR",
                    help="output folder (default: ./leaffab-out)")
+    add_format_arguments(p)
+    add_fold_to_argument(p)
     p.set_defaults(run=run)
 
 
 def run(args) -> int:
-    from leaffab.build import build
-
     import sys
 
+    from leaffab.build import build
+    from leaffab.commands.cut import parse_formats
+
+    formats = parse_formats(args.format)
     outdir = Path(args.output)  # an empty -o is refused by the CLI, never read as "."
     design = common.load(args)
-    written, notes = build(design, outdir, protect=common.inputs(args, design), progress=common.progress)
+    written, notes = build(design, outdir, protect=common.inputs(args, design), progress=common.progress,
+                           formats=formats, fold_to=args.fold_to, dxf_version=args.dxf_version)
     for path in written:
         print(path)
     for note in notes:
