@@ -1,0 +1,286 @@
+"""Thin adapters from the page's requests to today's library APIs.
+
+Each function takes a validated :class:`~leaffab.design.Design` (or the page's design document)
+and returns plain JSON-ready data or bytes; nothing here knows about HTTP. When a library API
+moves, only this module follows it.
+
+The page's design document is the design file as a TOML table would parse (``{"pattern": {"n_cell":
+5, ...}, "creases": {"main": {...}}, "layers": [...]}``) plus ``data_id``: the store key of the
+test data that ``[calibration].data`` names. The server never opens a path that came from the page.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import tomllib
+import zipfile
+from dataclasses import replace
+from pathlib import Path
+
+from leaffab.errors import LeaffabError
+from leaffab.web.store import DataFile, Store, safe_name
+
+LANDSCAPE_POINTS = 401
+"""Samples of E(psi) sent to the page; the extrema themselves are located to 1e-6 of the spacing."""
+
+FOLD_FRAMES = 61
+"""Folded shapes sent per design, evenly in psi over the uniform path; the slider picks one."""
+
+BUILD_TIMEOUT_S = 300
+
+
+def design_from_document(doc: dict, store: Store):
+    """(Design, DataFile or None) of the page's design document; LeaffabError naming the key."""
+    from leaffab.design import design_from_dict
+
+    if not isinstance(doc, dict) or not isinstance(doc.get("design"), dict):
+        raise LeaffabError("expected a JSON object with a 'design' table")
+    data = dict(doc["design"])
+    entry = None
+    cal = data.get("calibration")
+    if isinstance(cal, dict):
+        entry = store.get(doc.get("data_id"))
+        name = cal.get("data")
+        if entry is None or name != entry.name:
+            raise LeaffabError("[calibration] data: upload the test data file here (the server reads no file "
+                               "named by the page)" if name else "[calibration] data: upload the test data file")
+        # A name, not a path: resolved against nothing the client controls, and never opened.
+        data["calibration"] = {**cal, "data": entry.name}
+    design = design_from_dict(data)
+    if design.calibration is not None:
+        design = replace(design, calibration=replace(design.calibration, data=Path(entry.name)))
+    return design, entry
+
+
+def _calibration_key(design, entry: DataFile) -> tuple:
+    c = design.calibration
+    return (entry.sha256, entry.name, c.width_mm, c.flap_length_mm, c.initial_angle_deg, c.displacement_col,
+            c.force_col, c.cycle_col, c.angle_col, c.moment_col)
+
+
+def calibration_result(design, entry: DataFile, store: Store):
+    """The design's ``[calibration]`` fitted to the uploaded data (cached by content and fixture)."""
+    from leaffab.calibration import calibrate_design
+
+    key = _calibration_key(design, entry)
+    result = store.calibration(key)
+    if result is None:
+        with tempfile.TemporaryDirectory(prefix="leaffab-serve-") as tmp:
+            path = Path(tmp) / entry.name
+            path.write_bytes(entry.content)
+            try:
+                result = calibrate_design(replace(design, calibration=replace(design.calibration, data=path)))
+            except LeaffabError as exc:
+                raise LeaffabError(f"[calibration] data: {str(exc).replace(str(path), entry.name)}") from None
+        store.keep_calibration(key, result)
+    return result
+
+
+def pattern_view(pattern, title: str) -> dict:
+    """The crease pattern SVG (the same drawing ``leaffab pattern`` and ``build`` write) and its
+    crease counts by assignment."""
+    from leaffab.pattern.svg import crease_pattern_drawing
+    from leaffab.writers.svg import render_svg
+
+    asg = list(pattern.edges_assignment)
+    return {
+        "svg": render_svg(crease_pattern_drawing(pattern, title=title)).decode(),
+        "creases": asg.count("M") + asg.count("V"),
+        "mountain": asg.count("M"),
+        "valley": asg.count("V"),
+        "border": asg.count("B"),
+    }
+
+
+def landscape_view(design, pattern) -> dict:
+    """E(psi) along the uniform path (DESIGN-NOTES section 5) and its extrema."""
+    from leaffab.energy.landscape import landscape
+
+    ls = landscape(design, pattern=pattern, points=LANDSCAPE_POINTS)
+    doc = ls.as_json()
+    return {
+        "psi_deg": doc["path"]["psi_deg"],
+        "energy_J": doc["path"]["energy_J"],
+        "minima": doc["minima"],
+        "peak": doc["peak"],
+        "delta_E_g_J": ls.delta_E_g_J,
+        "delta_E_r_J": ls.delta_E_r_J,
+        "xi": ls.xi,
+        "stable_states": ls.stable_states,
+        "bistable": ls.bistable,
+    }
+
+
+def prediction_view(design, calibration=None) -> dict:
+    """The drop-trigger height (:func:`leaffab.prediction.threshold.predict`), or why there is none."""
+    from leaffab.prediction.threshold import NotBistableError, predict
+
+    try:
+        return {"ok": True, **predict(design, calibration).to_json_dict()}
+    except NotBistableError as exc:
+        return {"ok": False, "note": str(exc).split(": ", 1)[-1]}
+
+
+def folded_view(pattern, frames: int = FOLD_FRAMES) -> dict:
+    """Panels and the 3-D vertex positions (mm) at ``frames`` values of psi over the uniform path
+    (DESIGN-NOTES sections 2 and 3), in :func:`~leaffab.kinematics.folded.display_frame`."""
+    import numpy as np
+
+    from leaffab.kinematics import uniform
+    from leaffab.kinematics.folded import display_frame, folded_vertices
+
+    n, alpha = pattern.n_cell, pattern.alpha_rad
+    lo, hi = uniform.branch_limits(alpha)
+    # Stay a hair inside the branch ends, where panels meet and the closure is singular.
+    psis = np.linspace(lo, hi, frames) * (1 - 1e-9)
+    out = []
+    for psi in psis:
+        rm = np.full(n, float(uniform.rho_main(psi, alpha)))
+        rb = np.full(n, float(uniform.rho_boundary(psi)))
+        coords = display_frame(folded_vertices(pattern, rm, rb), pattern)
+        out.append(np.round(coords, 4).tolist())
+    return {
+        "faces": [list(map(int, f)) for f in pattern.faces],
+        "faces_cell": list(map(int, pattern.faces_cell)),
+        "psi_deg": [math.degrees(p) for p in psis],
+        "frames": out,
+    }
+
+
+def quick_views(design, entry: DataFile | None, store: Store) -> dict:
+    """What the page redraws first on each change: pattern, landscape, trigger height (the folded
+    shape and the laser layers follow in their own requests)."""
+    from leaffab.pattern import pattern_for
+
+    pattern = pattern_for(design)
+    values = cal = None
+    if design.calibration is not None:
+        from leaffab.prediction.calibrated import from_cal_json
+
+        result = calibration_result(design, entry, store)
+        values = from_cal_json(result.to_json_dict(), where=entry.name)
+        cal = {k: v for k, v in result.to_json_dict().items() if k != "cycles"}
+    return {
+        "name": design.name,
+        "pattern": pattern_view(pattern, f"{design.name} crease pattern"),
+        "landscape": landscape_view(design, pattern),
+        "prediction": prediction_view(design, values),
+        "calibration": cal,
+    }
+
+
+def folded_views(design) -> dict:
+    from leaffab.pattern import pattern_for
+
+    return folded_view(pattern_for(design))
+
+
+def layer_views(design) -> dict:
+    """Each laser layer as the SVG that ``leaffab cut``/``build`` write, bottom to top."""
+    from leaffab.errors import naming_design_file
+    from leaffab.fabrication.cutset import cut_outputs
+
+    with naming_design_file(design):
+        files = cut_outputs(design, formats=("svg",))
+    return {"layers": [{"name": layer.name, "role": layer.role, "svg": files[f"{layer.name}.svg"].decode()}
+                       for layer in design.layers]}
+
+
+def design_file_name(design) -> str:
+    return safe_name(design.name, "design") + ".toml"
+
+
+def design_toml(design) -> str:
+    """The design as edited, as a complete design file (:func:`leaffab.design.dump_design`);
+    ``[calibration].data`` is the uploaded file's name, next to the design file."""
+    from leaffab.design import dump_design
+
+    return dump_design(design)
+
+
+def build_zip(design, entry: DataFile | None) -> bytes:
+    """A ZIP of exactly what ``leaffab build NAME.toml`` writes, run in a folder holding the
+    downloaded NAME.toml (and the test data under its name).
+
+    It runs that command in a temporary folder, because the build records the design file as it
+    was named on the command line, with its SHA-256 (the report's provenance): only the real
+    command, on the real file, gives the same bytes. The ZIP is deterministic: sorted names, fixed
+    timestamps and permissions.
+    """
+    toml_name = design_file_name(design)
+    with tempfile.TemporaryDirectory(prefix="leaffab-serve-") as tmp:
+        folder = Path(tmp)
+        (folder / toml_name).write_text(design_toml(design), encoding="utf-8")
+        if entry is not None:
+            (folder / entry.name).write_bytes(entry.content)
+        env = {k: v for k, v in os.environ.items() if k != "LEAFFAB_DEBUG"}
+        proc = subprocess.run([sys.executable, "-m", "leaffab", "build", toml_name, "-o", "out"], cwd=folder,
+                              capture_output=True, text=True, timeout=BUILD_TIMEOUT_S, env=env, stdin=subprocess.DEVNULL)
+        if proc.returncode != 0:
+            lines = [ln for ln in proc.stderr.splitlines() if ln.startswith("leaffab: error: ")]
+            msg = lines[-1][len("leaffab: error: "):] if lines else f"leaffab build failed ({proc.returncode})"
+            raise LeaffabError(msg)
+        return zip_folder(folder / "out")
+
+
+def zip_folder(folder: Path) -> bytes:
+    """The files of ``folder`` (flat) as a deterministic ZIP."""
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        for path in sorted(folder.iterdir()):
+            info = zipfile.ZipInfo(path.name, date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            zf.writestr(info, path.read_bytes())
+    return buf.getvalue()
+
+
+def document_of_design(design) -> dict:
+    """The page's design table for ``design``: every value written out, as ``dump_design`` does."""
+    doc = tomllib.loads(design_toml(design))
+    if design.calibration is not None:
+        doc["calibration"]["data"] = safe_name(Path(design.calibration.data).name)
+    return doc
+
+
+def parse_design_upload(content: bytes, label: str) -> dict:
+    """An uploaded design file, validated, as the page's design table. Its ``[calibration].data``
+    keeps only the file name: the page must upload that file too."""
+    from leaffab.design import design_from_dict
+
+    where = safe_name(label, "design.toml")
+    try:
+        data = tomllib.loads(content.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise LeaffabError(f"{where}: not a TOML file (not UTF-8 text)") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise LeaffabError(f"{where}: not a valid TOML file: {exc}") from None
+    cal = data.get("calibration")
+    if isinstance(cal, dict) and isinstance(cal.get("data"), str):
+        data["calibration"] = {**cal, "data": safe_name(cal["data"])}
+    # source: the file's name gives the design its default name; only the name, never a folder.
+    return document_of_design(design_from_dict(data, source=Path(where)))
+
+
+def initial_state(path: Path | None, store: Store) -> dict:
+    """The design the server was started with (the bundled prototype by default), with its test
+    data read from the server's own disk: the operator named that file, not a page."""
+    from leaffab.design import load_design
+    from leaffab.inputfiles import read_input
+    from leaffab.resources import template_path
+
+    source = Path(path) if path is not None else template_path("paper-prototype")
+    design = load_design(source)
+    data_id = None
+    if design.calibration is not None:
+        entry = store.add(Path(design.calibration.data).name, read_input(Path(design.calibration.data),
+                                                                          what="calibration data"))
+        data_id = store.key(entry)
+        design = replace(design, calibration=replace(design.calibration, data=Path(entry.name)))
+    return {"design": document_of_design(design), "data_id": data_id, "data_name": None if data_id is None
+            else design.calibration.data.name}
