@@ -5,7 +5,8 @@
 
 const S = { schema: null, dataId: null, seq: 0, shownViews: 0, shownLayers: 0, errors: { views: [], layers: [] },
             fold: null, yaw: -0.7, pitch: 1.0, timer: null, t0: 0 };
-window.leaffab = { timings: [], viewsSeq: 0, layersSeq: 0 };
+// Test and benchmark hooks: whether the latest change's views are still to come, and timings.
+window.leaffab = { timings: [], viewsSeq: 0, layersSeq: 0, pendingViews: true, pendingLayers: true };
 
 const $ = (sel) => document.querySelector(sel);
 const el = (tag, attrs = {}, ...kids) => {
@@ -213,13 +214,16 @@ async function post(url, body) {
 }
 
 function changed() {
+  window.leaffab.pendingViews = window.leaffab.pendingLayers = true;
   clearTimeout(S.timer);
   S.timer = setTimeout(refresh, 40);
   if (!S.t0) S.t0 = performance.now();
 }
 
 async function refresh() {
+  S.timer = null;
   const seq = ++S.seq;
+  const latest = () => seq === S.seq && S.timer === null;
   const t0 = S.t0 || performance.now();
   S.t0 = 0;
   const doc = collectDesign();
@@ -240,6 +244,7 @@ async function refresh() {
     timing.views_ms = performance.now() - t0;
     window.leaffab.viewsSeq = seq;
   }
+  if (latest()) window.leaffab.pendingViews = false;
   const folded = !r.ok ? Promise.resolve() : post("/api/folded", doc).then((f) => {
     if (f.ok && seq >= S.shownViews) { S.fold = f.data; setFoldSlider(); drawFold(); }
   });
@@ -255,6 +260,7 @@ async function refresh() {
     window.leaffab.layersSeq = seq;
   });
   await Promise.all([folded, layers]);
+  if (latest()) window.leaffab.pendingLayers = false;
 }
 
 function setFoldSlider() {
@@ -313,7 +319,7 @@ function renderLandscape(ls) {
   for (let i = 0; i <= 4; i++) {
     const xv = x0 + (x1 - x0) * i / 4, yv = y0 + (y1 - y0) * i / 4;
     const tx = svgEl("text", { x: X(xv), y: H - B + 16, "text-anchor": "middle", "font-size": 12 }); tx.textContent = xv.toFixed(0);
-    const ty = svgEl("text", { x: L - 6, y: Y(yv) + 4, "text-anchor": "end", "font-size": 12 }); ty.textContent = yv.toPrecision(3);
+    const ty = svgEl("text", { x: L - 6, y: Y(yv) + 4, "text-anchor": "end", "font-size": 12 }); ty.textContent = yv.toFixed(Math.max(0, 2 - Math.floor(Math.log10(y1 - y0))));
     svg.append(tx, ty);
   }
   const xl = svgEl("text", { x: (L + W - R) / 2, y: H - 6, "text-anchor": "middle", "font-size": 13 }); xl.textContent = "ψ (deg)";
