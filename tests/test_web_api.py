@@ -214,6 +214,12 @@ def test_request_bodies_over_the_limit_are_refused(client):
     assert client.post("/api/upload/data?name=a.csv", content=b"x" * (17 * 1024 * 1024)).status_code == 413
 
 
+def test_a_chunked_body_without_a_length_is_cut_off_at_the_limit(client):
+    chunks = (b"x" * (1024 * 1024) for _ in range(17))
+    r = client.post("/api/upload/data?name=a.csv", content=chunks)
+    assert r.status_code == 413
+
+
 def test_requests_for_another_host_name_are_refused(client):
     assert client.get("/", headers={"host": "attacker.example"}).status_code == 400
 
