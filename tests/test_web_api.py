@@ -12,7 +12,6 @@ import subprocess
 import sys
 import zipfile
 from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
 
 import pytest
 
@@ -26,7 +25,7 @@ with warnings.catch_warnings():
     from starlette.testclient import TestClient  # noqa: E402
 
 from leaffab.design import design_from_dict, load_design  # noqa: E402
-from leaffab.design.schema import REQUIRED, SECTIONS  # noqa: E402
+from leaffab.design.schema import REQUIRED, SECTIONS, SECTIONS_BY_NAME  # noqa: E402
 from leaffab.resources import bundled_dir, template_path  # noqa: E402
 from leaffab.web.app import create_app  # noqa: E402
 from leaffab.web.fielderrors import field_error  # noqa: E402
@@ -265,3 +264,29 @@ def test_serve_says_how_to_install_the_web_extra_when_it_is_missing(monkeypatch,
     assert main(["serve"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("leaffab: error: ") and "pip install 'leaffab[web]'" in err and "uvicorn" in err
+
+
+def _range_cases():
+    for s in (s for s in SECTIONS if not s.array):  # [[layers]]: test_a_layer_error_names_its_row
+        for k in s.keys:
+            if k.kind in ("int", "float", "float_pair") and k.minimum is not None:
+                below = k.minimum if k.minimum_exclusive else k.minimum - 1
+                yield pytest.param(s.name, k.name, below, id=f"{s.name}.{k.name}<min")
+            if k.kind in ("int", "float") and k.maximum is not None:
+                above = k.maximum if k.maximum_exclusive else k.maximum + 1
+                yield pytest.param(s.name, k.name, above, id=f"{s.name}.{k.name}>max")
+
+
+@pytest.mark.parametrize("section, key, value", list(_range_cases()))
+def test_every_out_of_range_value_is_reported_at_its_own_field(client, initial, section, key, value):
+    doc = copy.deepcopy(initial)
+    node = doc["design"]
+    for part in section.split("."):
+        node = node.setdefault(part, {})
+    kind = next(k.kind for k in SECTIONS_BY_NAME[section].keys if k.name == key)
+    if section.startswith("creases.") and key.startswith("kappa"):
+        node.pop("kappa", None), node.pop("kappa_per_width", None)  # exactly one of the two
+    node[key] = [value, 100.0] if kind == "float_pair" else (int(value) if kind == "int" else value)
+    r = client.post("/api/views", json=doc).json()
+    (err,) = r["errors"]
+    assert (err["section"], err["key"]) == (section, key), err

@@ -47,8 +47,8 @@ def design_from_document(doc: dict, store: Store):
         entry = store.get(doc.get("data_id"))
         name = cal.get("data")
         if entry is None or name != entry.name:
-            raise LeaffabError("[calibration] data: upload the test data file here (the server reads no file "
-                               "named by the page)" if name else "[calibration] data: upload the test data file")
+            raise LeaffabError("[calibration] data: upload the test data file here (the server opens no file "
+                               "named by the page)")
         # A name, not a path: resolved against nothing the client controls, and never opened.
         data["calibration"] = {**cal, "data": entry.name}
     design = design_from_dict(data)

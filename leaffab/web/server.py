@@ -48,7 +48,7 @@ def url_of(sock: socket.socket) -> str:
     return f"http://[{host}]:{port}/" if ":" in host else f"http://{host}:{port}/"
 
 
-def _server(app, sock):
+def _server(app):
     import uvicorn
 
     config = uvicorn.Config(app, log_level="warning", access_log=False, lifespan="off", timeout_graceful_shutdown=5)
@@ -57,7 +57,7 @@ def _server(app, sock):
 
 def serve_forever(app, sock: socket.socket) -> None:
     """Serve until Ctrl-C (uvicorn handles SIGINT/SIGTERM and closes the socket)."""
-    _server(app, sock).run(sockets=[sock])
+    _server(app).run(sockets=[sock])
 
 
 @dataclass
@@ -80,7 +80,7 @@ def serve_in_thread(design_path: Path | None = None, host: str = "127.0.0.1") ->
     from leaffab.web.app import create_app
 
     sock = bind(host, 0)
-    server = _server(create_app(design_path), sock)
+    server = _server(create_app(design_path))
     thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
     thread.start()
     for _ in range(600):
