@@ -167,6 +167,21 @@ def test_uploading_test_data_calibrates_the_pet_creases(page):
     assert "0.76" in page.inner_text("#cal-summary")
 
 
+def test_two_tabs_edit_two_designs_without_mixing_them(page, browser, server):
+    other = page.context.new_page()
+    other.goto(server.url)
+    settle(other)
+    page.fill("#f-pattern-n_cell", "4")
+    other.fill("#f-pattern-n_cell", "9")
+    settle(page)
+    settle(other)
+    page.fill("#f-ball-mass_g", "30")  # one more change in the first tab, after the second's
+    settle(page)
+    assert (crease_lines(page), crease_lines(other)) == (20, 45)
+    assert page.input_value("#f-pattern-n_cell") == "4" and other.input_value("#f-ball-mass_g") == "22.3"
+    other.close()
+
+
 def test_the_psi_slider_redraws_the_folded_shape(page):
     before = page.evaluate("document.querySelector('#fold-view').toDataURL()")
     page.fill("#psi", "5")
