@@ -4,7 +4,7 @@ until the pattern and landscape are redrawn (target < 300 ms) and until every la
 
 The page times each change itself (``performance.now()`` from the input event to the redraw,
 ``window.leaffab.timings``); this script starts the server on a free loopback port, drives headless
-Chromium with Playwright, alternates n_cell and L1_mm edits and prints medians and maxima.
+Chromium with Playwright, cycles through n_cell, L1_mm and [pet] gap_mm edits and prints medians and maxima.
 
 Run: ``python benchmarks/bench_serve.py [changes]``.
 """
@@ -33,7 +33,8 @@ def main(changes: int = 10) -> None:
     from leaffab.web.server import serve_in_thread
 
     server = serve_in_thread()
-    edits = [("#f-pattern-n_cell", str(v)) for v in (6, 5)] + [("#f-pattern-L1_mm", str(v)) for v in (72, 70)]
+    edits = ([("#f-pattern-n_cell", str(v)) for v in (6, 5)] + [("#f-pattern-L1_mm", str(v)) for v in (72, 70)]
+             + [("#f-pet-gap_mm", str(v)) for v in (9.5, 11.5)])
     try:
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=FLAGS)

@@ -4,7 +4,7 @@
 "use strict";
 
 const S = { schema: null, dataId: null, seq: 0, shownViews: 0, shownLayers: 0, errors: { views: [], layers: [] },
-            fold: null, yaw: -0.7, pitch: 1.0, timer: null, t0: 0 };
+            fold: null, foldKey: null, yaw: -0.7, pitch: 1.0, timer: null, t0: 0 };
 // Test and benchmark hooks: whether the latest change's views are still to come, and timings.
 window.leaffab = { timings: [], viewsSeq: 0, layersSeq: 0, pendingViews: true, pendingLayers: true };
 
@@ -245,8 +245,10 @@ async function refresh() {
     window.leaffab.viewsSeq = seq;
   }
   if (latest()) window.leaffab.pendingViews = false;
-  const folded = !r.ok ? Promise.resolve() : post("/api/folded", doc).then((f) => {
-    if (f.ok && seq >= S.shownViews) { S.fold = f.data; setFoldSlider(); drawFold(); }
+  // The folded shapes depend on [pattern] alone: ask again only when it changed.
+  const patternKey = JSON.stringify(doc.design.pattern);
+  const folded = !r.ok || patternKey === S.foldKey ? Promise.resolve() : post("/api/folded", doc).then((f) => {
+    if (f.ok && seq >= S.shownViews) { S.fold = f.data; S.foldKey = patternKey; setFoldSlider(); drawFold(); }
   });
   const layers = post("/api/layers", doc).then((l) => {
     if (seq < S.shownLayers) return;
