@@ -26,7 +26,7 @@ import warnings
 from leaffab import __version__
 from leaffab.errors import Interrupted, LeaffabError
 
-COMMANDS = ("init", "build", "pattern", "landscape", "xi_map", "simulate", "shape", "calibrate", "predict", "tune", "report", "cut")
+COMMANDS = ("init", "build", "pattern", "landscape", "xi_map", "simulate", "shape", "calibrate", "predict", "tune", "report", "cut", "serve")
 """Subcommand modules under :mod:`leaffab.commands`, in the order ``--help`` lists them."""
 
 
