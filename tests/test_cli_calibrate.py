@@ -141,13 +141,27 @@ def test_missing_data_file_is_one_line_error(run_cli, tmp_path):
     _assert_one_line_error(run_cli, tmp_path, (tmp_path / "nope.csv", *FIXTURE), "nope.csv", "does not exist")
 
 
-def test_no_output_when_a_bad_row_sits_in_the_data(run_cli, tmp_path):
+def test_one_bad_cell_is_skipped_and_counted_in_the_warnings(run_cli, tmp_path):
+    # issue 15: NaN or text in a force cell is skipped with a count (a load cell's "overload" flag)
     sim = gen.simulate(TRUTH)
     ext = [f"{v:.4f}" for v in sim["extension_mm"]]
     load = [f"{v:.5f}" for v in sim["load_N"]]
-    load[500] = "overload"
+    load[500], load[900] = "overload", "NaN"
     p = gen.write_table(tmp_path / "bad.csv", ["Extension (mm)", "Load (N)"], [ext, load])
-    _assert_one_line_error(run_cli, tmp_path, (p, *FIXTURE), "bad.csv, line 502")
+    code, out, err = run_cli("calibrate", p, *FIXTURE, "--json")
+    assert code == 0 and err == "", err  # no numpy RuntimeWarning either
+    doc = json.loads(out)
+    assert any("2 rows skipped (first: line 502)" in w and "'Load (N)'" in w for w in doc["warnings"])
+    assert doc["kappa_per_width"]["value"] == pytest.approx(0.76, rel=0.01)
+
+
+def test_many_bad_cells_are_refused_naming_the_first_line(run_cli, tmp_path):
+    sim = gen.simulate(TRUTH)
+    ext = [f"{v:.4f}" for v in sim["extension_mm"]]
+    load = [f"{v:.5f}" if i % 20 else "" for i, v in enumerate(sim["load_N"])]
+    load[0] = "0.0"
+    p = gen.write_table(tmp_path / "bad.csv", ["Extension (mm)", "Load (N)"], [ext, load])
+    _assert_one_line_error(run_cli, tmp_path, (p, *FIXTURE), "bad.csv, line 22", "'Load (N)'", "1 %")
 
 
 def test_plot_with_unknown_suffix_writes_nothing(run_cli, data, tmp_path):

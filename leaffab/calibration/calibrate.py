@@ -25,6 +25,9 @@ SETTLE_SHARE = 0.10
 SETTLE_K_REL = 0.01
 SETTLE_REST_DEG = 0.5
 COLUMN_ROLES = ("displacement", "force", "cycle", "angle", "moment")
+# A crease test sample is millimetres to a metre wide; outside, the number is a unit mistake (and a
+# subnormal width would make kappa_per_width overflow to inf).
+MIN_WIDTH_MM, MAX_WIDTH_MM = 1e-3, 1e4
 
 
 @dataclass(frozen=True)
@@ -104,8 +107,24 @@ def _oriented(values: np.ndarray, loaded: np.ndarray) -> tuple[np.ndarray, bool]
     return (-values if flip else values), flip
 
 
+def _require_varying(data: TestData, role: str, values: np.ndarray) -> None:
+    """A channel that never changes measured nothing: refuse it rather than fit its constant."""
+    where = str(data.path)
+    if not np.any(values):
+        raise LeaffabError(f"{where}: {data.label(role)} is zero in every row; nothing was measured")
+    if float(np.ptp(values)) <= 1e-12 * float(np.max(np.abs(values))):
+        raise LeaffabError(f"{where}: {data.label(role)} is constant ({values[0]:.6g} in every row); nothing "
+                           "was measured, so there is nothing to fit")
+
+
 def _angle_and_moment(data: TestData, *, flap_length_mm: float | None, initial_angle_deg: float | None,
-                      notes: list[str]) -> tuple[np.ndarray, np.ndarray]:
+                      notes: list[str]) -> tuple[np.ndarray, np.ndarray, str]:
+    """Fold angle and crease moment of every row, and the role of the column the moment comes from.
+
+    Positions are zeroed at the first row (machines write absolute crosshead positions) and the
+    compression is the direction the position moves from there towards the most loaded rows, so the
+    sign convention of the machine does not matter.
+    """
     where = str(data.path)
     if data.displacement_mm is not None and data.force_N is not None and (
             flap_length_mm is not None or initial_angle_deg is not None
@@ -114,23 +133,28 @@ def _angle_and_moment(data: TestData, *, flap_length_mm: float | None, initial_a
             raise LeaffabError(f"{where}: displacement and force need the fixture: give --flap-length and "
                                "--initial-angle (or [calibration] flap_length_mm and initial_angle_deg)")
         force = data.force_N
-        if not np.any(force):
-            raise LeaffabError(f"{where}: {data.label('force')} is zero in every row; nothing was measured")
+        _require_varying(data, "force", force)
+        _require_varying(data, "displacement", data.displacement_mm)
         loaded = np.abs(force) >= np.percentile(np.abs(force), 95)
         force, flipped_f = _oriented(force, loaded)
-        disp, flipped_d = _oriented(data.displacement_mm, loaded)
+        disp = data.displacement_mm
+        if disp[0] != 0:
+            notes.append(f"{data.label('displacement')} was zeroed at the first row ({disp[0]:.6g} mm)")
+            disp = disp - disp[0]
+        disp, flipped_d = _oriented(disp, loaded)
         if flipped_f:
             notes.append(f"{data.label('force')} is negative in compression; its sign was flipped")
         if flipped_d:
-            notes.append(f"{data.label('displacement')} is negative in compression; its sign was flipped")
+            notes.append(f"{data.label('displacement')} decreases towards the loaded rows; compression was taken "
+                         "as its decrease")
         rho = fold_angle_rad(disp, flap_length_mm=flap_length_mm,
                              initial_angle_rad=math.radians(initial_angle_deg), where=f"{where}: "
                              f"{data.label('displacement')}")
-        return rho, crease_moment_Nmm(force, rho, flap_length_mm=flap_length_mm)
+        return rho, crease_moment_Nmm(force, rho, flap_length_mm=flap_length_mm), "force"
     if data.angle_rad is not None and data.moment_Nmm is not None:
         moment = data.moment_Nmm
-        if not np.any(moment):
-            raise LeaffabError(f"{where}: {data.label('moment')} is zero in every row; nothing was measured")
+        _require_varying(data, "moment", moment)
+        _require_varying(data, "angle", data.angle_rad)
         loaded = np.abs(moment) >= np.percentile(np.abs(moment), 95)
         moment, flipped = _oriented(moment, loaded)
         if flipped:
@@ -139,23 +163,22 @@ def _angle_and_moment(data: TestData, *, flap_length_mm: float | None, initial_a
         if np.median(angle) < 0:
             angle = -angle
             notes.append(f"{data.label('angle')} is negative; the fold angle was taken as its magnitude")
-        return angle, moment
-    names = ", ".join(repr(c) for c in sorted({c.header for c in data.columns.values()})) or "none recognised"
+        return angle, moment, "moment"
     if data.force_N is None and data.moment_Nmm is None:
-        missing = "no force column (looked for 'load' or 'force' in the names; name it with --force-col)"
+        missing = "no force column (name it with --force-col)"
     elif data.force_N is not None:
-        missing = "no displacement column (looked for extension, displacement, position; name it with " \
-                  "--displacement-col)"
+        missing = "no displacement column (name it with --displacement-col)"
     elif data.angle_rad is None:
         missing = "a moment column but no angle column (name it with --angle-col)"
     else:  # pragma: no cover - every combination is covered above
         missing = "no usable columns"
-    raise LeaffabError(f"{where}: {missing}; recognised columns: {names}")
+    raise LeaffabError(f"{where}: {missing}; the columns are {data.column_list or 'none'}")
 
 
 def calibrate_file(path: str | Path, *, width_mm: float, flap_length_mm: float | None = None,
                    initial_angle_deg: float | None = None,
-                   columns: dict[str, str | None] | None = None) -> CalibrationResult:
+                   columns: dict[str, str | None] | None = None, sheet: str | None = None,
+                   block: int | None = None, specimen: int | None = None) -> CalibrationResult:
     """Calibrate a crease from a cyclic test export.
 
     Parameters
@@ -177,6 +200,9 @@ def calibrate_file(path: str | Path, *, width_mm: float, flap_length_mm: float |
     p = Path(path)
     if not (width_mm > 0 and math.isfinite(width_mm)):
         raise LeaffabError(f"--width {width_mm:g}: the sample width must be > 0 mm")
+    if not MIN_WIDTH_MM <= width_mm <= MAX_WIDTH_MM:
+        raise LeaffabError(f"--width {width_mm:g}: a crease test sample is {MIN_WIDTH_MM:g} to {MAX_WIDTH_MM:g} mm "
+                           "wide; check the unit (mm)")
     if flap_length_mm is not None and not (flap_length_mm > 0 and math.isfinite(flap_length_mm)):
         raise LeaffabError(f"--flap-length {flap_length_mm:g}: the flap length must be > 0 mm")
     if initial_angle_deg is not None and not 0 < initial_angle_deg < 180:
@@ -185,14 +211,15 @@ def calibrate_file(path: str | Path, *, width_mm: float, flap_length_mm: float |
     unknown = set(columns or {}) - set(COLUMN_ROLES)
     if unknown:
         raise ValueError(f"unknown column roles {sorted(unknown)}")
-    data = load_test(p, columns=columns)
+    data = load_test(p, columns=columns, sheet=sheet, block=block, specimen=specimen)
     if data.rows < 3:
         raise LeaffabError(f"{p}: only {data.rows} data row{'s' if data.rows != 1 else ''}; a cyclic test "
                            "needs many rows")
     notes: list[str] = []
-    angle, moment = _angle_and_moment(data, flap_length_mm=flap_length_mm, initial_angle_deg=initial_angle_deg,
-                                      notes=notes)
-    cycles, cycle_notes = cyc.split_cycles(-angle, data.cycle)
+    notes += data.notes
+    angle, moment, measured = _angle_and_moment(data, flap_length_mm=flap_length_mm,
+                                                initial_angle_deg=initial_angle_deg, notes=notes)
+    cycles, cycle_notes, _source = cyc.split_cycles(-angle, data.cycle, source=data.cycle_source or "column")
     notes += cycle_notes
     complete = [c for c in cycles if c.complete]
     if not complete:
@@ -204,16 +231,25 @@ def calibrate_file(path: str | Path, *, width_mm: float, flap_length_mm: float |
                         f"{complete[-1].number} was used")
     sigma = fit.noise_sigma(moment)
     fits: list[tuple[cyc.Cycle, fit.LineFit]] = []
+    last = complete[-1]
+    failure: fit.NoFit | None = None
     for c in complete:
         branch = c.loading
         f = fit.fit_loading(angle[branch], moment[branch],
                             floor_Nmm=fit.noise_floor(moment[branch], sigma_Nmm=sigma))
-        if f is not None:
+        if isinstance(f, fit.LineFit):
             fits.append((c, f))
-    last = complete[-1]
-    if not fits or fits[-1][0] is not last:
-        what = data.label("force") if data.force_N is not None else data.label("moment")
-        raise LeaffabError(f"{p}: cycle {last.number} has no loading above the noise floor of {what}")
+        elif c is last:
+            failure = f
+    if failure is not None:
+        raise LeaffabError(_no_fit_message(p, data, measured, last, failure))
+    final = fits[-1][1]
+    branch_rows = last.peak - last.start + 1
+    if final.points < fit.FEW_POINTS:
+        warnings.append(f"only {final.points} of the {branch_rows} rows of cycle {last.number}'s loading branch "
+                        f"were fitted (fewer than {fit.FEW_POINTS}: the standard errors are themselves uncertain "
+                        "by more than 17 %, and the rest angle is extrapolated); test more slowly or log faster")
+    warnings = list(data.warnings) + warnings
     final = fits[-1][1]
     cycle_fits = tuple(CycleFit(c.number, f.stiffness_Nmm_per_rad, math.degrees(f.rest_rad), f.points)
                        for c, f in fits)
@@ -237,6 +273,22 @@ def calibrate_file(path: str | Path, *, width_mm: float, flap_length_mm: float |
         curves=Curves(angle, moment, tuple(cycles), last.start + final.fitted),
         notes=tuple(notes),
     )
+
+
+def _no_fit_message(p: Path, data: TestData, measured: str, last: cyc.Cycle, failure: fit.NoFit) -> str:
+    col = data.label(measured)
+    what = {"force": "force", "moment": "moment"}[measured]
+    rows = last.peak - last.start + 1
+    if failure.reason == "negative":
+        return (f"{p}: cycle {last.number}: the {what} in {col} falls as the crease is folded further (a negative "
+                "stiffness); check the sign of the columns and that this is a single-crease test")
+    if failure.reason == "empty":
+        return (f"{p}: cycle {last.number}: no row of its loading branch ({rows} rows) has {col} above the noise "
+                f"floor; the platen never pressed the crease")
+    if failure.reason == "flat":
+        return f"{p}: cycle {last.number}: the fold angle does not change on its loading branch"
+    return (f"{p}: cycle {last.number}: only {failure.points} rows of its loading branch ({rows} rows) have {col} "
+            f"above the noise floor; at least {fit.MIN_POINTS} are needed to fit a line with standard errors")
 
 
 def _settling_warnings(cycle_fits: tuple[CycleFit, ...]) -> list[str]:

@@ -66,6 +66,8 @@ def from_reversals(compression: np.ndarray) -> list[Cycle]:
     cycles = []
     for i in range(0, len(turns) - 1, 2):
         (_, v), (_, p) = turns[i], turns[i + 1]
+        if compression[p] - compression[v] < (_HIGH - _LOW) * amp:
+            continue  # a record that starts loaded and only falls has no loading branch
         complete = i + 2 < len(turns)
         cycles.append(Cycle(len(cycles) + 1, v, p, complete))
     if len(turns) % 2 == 1 and turns:
@@ -76,16 +78,30 @@ def from_reversals(compression: np.ndarray) -> list[Cycle]:
     return cycles
 
 
+def cycle_labels(cycle: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Integer cycle numbers of a cycle column, and whether it counts half cycles.
+
+    Bluehill counts half cycles (0, 0.5, 1, 1.5, ...): a cycle is then [n, n + 1), numbered n + 1,
+    so that loading (n .. n + 0.5) and unloading (n + 0.5 .. n + 1) stay together; rounding would
+    put 0.5 with 0 but 1.5 with 2 (round half to even) and group the halves unevenly.
+    """
+    frac = np.abs(cycle - np.rint(cycle))
+    if np.any(frac > 1e-6):
+        return np.floor(cycle + 1e-9).astype(np.int64) + 1, True
+    return np.rint(cycle).astype(np.int64), False
+
+
 def from_cycle_column(compression: np.ndarray, cycle: np.ndarray) -> list[Cycle]:
     """Cycles as the machine numbered them: one per run of equal values in the cycle column."""
-    labels = np.rint(cycle).astype(np.int64)
+    labels, _half = cycle_labels(cycle)
     bounds = np.concatenate(([0], np.flatnonzero(np.diff(labels)) + 1, [labels.size]))
     raw = []
     for a, b in zip(bounds[:-1], bounds[1:]):
         seg = compression[a:b]
         p = int(np.argmax(seg))
         v = int(np.argmin(seg[: p + 1]))
-        raw.append((int(labels[a]), a + v, a + p, seg[p] - seg[v], seg[p] - seg[p:].min()))
+        if p > v:  # a run that only falls (a record starting at its peak) is no cycle
+            raw.append((int(labels[a]), a + v, a + p, seg[p] - seg[v], seg[p] - seg[p:].min()))
     if not raw:
         return []
     median_rise = float(np.median([r[3] for r in raw]))
@@ -98,16 +114,20 @@ def from_cycle_column(compression: np.ndarray, cycle: np.ndarray) -> list[Cycle]
     return cycles
 
 
-def split_cycles(compression: np.ndarray, cycle: np.ndarray | None) -> tuple[list[Cycle], list[str]]:
-    """Cycles of the test and notes about how they were found.
+def split_cycles(compression: np.ndarray, cycle: np.ndarray | None, *,
+                 source: str = "column") -> tuple[list[Cycle], list[str], str]:
+    """Cycles of the test, notes about how they were found, and how (``source`` for a cycle column:
+    ``column`` or ``labels``; else ``reversals``).
 
     Uses the cycle column when there is one and it numbers more than one cycle (a constant column
     is a machine that does not count cycles); otherwise the reversals of the compression.
     """
     notes: list[str] = []
-    if cycle is not None and np.unique(np.rint(cycle)).size > 1:
-        return from_cycle_column(compression, cycle), notes
+    if cycle is not None and np.unique(cycle_labels(cycle)[0]).size > 1:
+        if cycle_labels(cycle)[1]:
+            notes.append("the cycle column counts half cycles (0, 0.5, 1, ...); cycle n is the count from n - 1 to n")
+        return from_cycle_column(compression, cycle), notes, source
     cycles = from_reversals(compression)
     if cycle is not None and len(cycles) > 1:
         notes.append("the cycle column holds one value only; cycles were found from the displacement reversals")
-    return cycles, notes
+    return cycles, notes, "reversals"

@@ -17,8 +17,11 @@ import numpy as np
 _NOISE_SIGMAS = 6.0
 # ... and at least this share of the branch's peak moment (guards against filtered, correlated noise).
 _PEAK_SHARE = 0.02
-_MIN_POINTS = 5
+MIN_POINTS = 5  # a line and its two standard errors need n - 2 >= 3
 _MAX_ITER = 20
+# Below this many fitted points the least-squares standard errors are themselves uncertain by more
+# than 1/sqrt(2 (n - 2)) = 17 %, and the rest angle is extrapolated from a short piece of the branch.
+FEW_POINTS = 20
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,17 +80,30 @@ def line_fit(rho: np.ndarray, m: np.ndarray) -> tuple[float, float, float, float
     return k, se_slope, rest, se_rest, (1.0 - ss_res / ss_tot) if ss_tot > 0 else 1.0
 
 
-def fit_loading(angle_rad: np.ndarray, moment_Nmm: np.ndarray, *, floor_Nmm: float) -> LineFit | None:
-    """Fit one loading branch; None when fewer than a handful of points are loaded or k <= 0."""
+@dataclass(frozen=True)
+class NoFit:
+    """Why a loading branch could not be fitted: ``reason`` is ``empty``, ``too_few``, ``flat`` or
+    ``negative`` (the moment grows with the fold angle: k <= 0)."""
+
+    reason: str
+    points: int
+
+
+def fit_loading(angle_rad: np.ndarray, moment_Nmm: np.ndarray, *, floor_Nmm: float) -> LineFit | NoFit:
+    """Fit one loading branch; :class:`NoFit` when fewer than ``MIN_POINTS`` are loaded or k <= 0."""
     keep = np.flatnonzero(moment_Nmm > floor_Nmm)
+    if keep.size == 0:
+        return NoFit("empty", 0)
     seen: set[bytes] = set()
-    result = None
+    result: LineFit | NoFit = NoFit("too_few", int(keep.size))
     for _ in range(_MAX_ITER):
-        if keep.size < _MIN_POINTS or np.ptp(angle_rad[keep]) == 0:
-            return result
+        if keep.size < MIN_POINTS:
+            return result if isinstance(result, LineFit) else NoFit("too_few", int(keep.size))
+        if np.ptp(angle_rad[keep]) == 0:
+            return result if isinstance(result, LineFit) else NoFit("flat", int(keep.size))
         k, se_k, rest, se_rest, r2 = line_fit(angle_rad[keep], moment_Nmm[keep])
         if not k > 0:
-            return None
+            return NoFit("negative", int(keep.size))
         result = LineFit(k, se_k, rest, se_rest, int(keep.size), r2, keep)
         nxt = np.flatnonzero(k * (rest - angle_rad) > floor_Nmm)
         key = nxt.tobytes()

@@ -17,18 +17,30 @@ DESCRIPTION = (
 
 def register(sub) -> None:
     p = sub.add_parser("calibrate", help=HELP, description=DESCRIPTION)
-    p.add_argument("data", metavar="DATA.csv", help="test-machine export (comma, semicolon or tab separated)")
+    p.add_argument("data", metavar="DATA", help="test-machine export: CSV/TSV/TXT/DAT (any delimiter, decimal mark "
+                   "and encoding) or an .xls/.xlsx/.xlsm/.ods workbook; `leaffab inspect DATA` shows how it is read")
     p.add_argument("--width", type=float, required=True, metavar="MM", help="crease width of the sample (mm)")
     p.add_argument("--flap-length", type=float, metavar="MM", help="flap length a of the fixture (mm)")
     p.add_argument("--initial-angle", type=float, metavar="DEG",
                    help="fold angle at zero displacement (deg, in (0, 180))")
     for role in ("displacement", "force", "cycle", "angle", "moment"):
         p.add_argument(f"--{role}-col", metavar="NAME",
-                       help=f"name of the {role} column (with or without its unit), if not recognised")
+                       help=f"name of the {role} column (with or without its unit), if not recognised"
+                       + ("; 'none' ignores the machine's cycle column and counts cycles from the displacement "
+                          "reversals" if role == "cycle" else ""))
+    common_reading_flags(p)
     p.add_argument("-o", "--output", metavar="CAL.json", help="write the result as JSON")
     p.add_argument("--plot", metavar="FILE", help="write the figure (.png, .svg or .pdf)")
     p.add_argument("--json", action="store_true", help="print the JSON result instead of the summary")
     p.set_defaults(run=run)
+
+
+def common_reading_flags(p) -> None:
+    """--sheet, --block, --specimen: shared with `leaffab inspect`, which reads the same way."""
+    p.add_argument("--sheet", metavar="NAME", help="workbook sheet, by name or number (default: the first sheet "
+                   "holding a table of numbers)")
+    p.add_argument("--block", type=int, metavar="N", help="data block N of the file (default: the first block)")
+    p.add_argument("--specimen", type=int, metavar="N", help="the block labelled specimen N")
 
 
 def run(args) -> int:
@@ -50,6 +62,7 @@ def run(args) -> int:
         flap_length_mm=args.flap_length,
         initial_angle_deg=args.initial_angle,
         columns={r: getattr(args, f"{r}_col") for r in ("displacement", "force", "cycle", "angle", "moment")},
+        sheet=args.sheet, block=args.block, specimen=args.specimen,
     )
     doc = result.to_json_dict()
     outputs = {}

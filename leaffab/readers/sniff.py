@@ -1,0 +1,90 @@
+"""What kind of file this is and how its text is encoded: by content, never by the file name.
+
+Spreadsheets are told by their magic bytes (OLE2 for .xls, a zip with ``xl/workbook.xml`` for
+.xlsx/.xlsm, a zip with an OpenDocument ``mimetype`` for .ods). Text is decoded from its BOM when it
+has one (UTF-8, UTF-16, UTF-32), as UTF-8 when it is valid UTF-8, and otherwise with the encoding
+charset-normalizer detects (cp1250, GBK, Shift-JIS, ...). charset-normalizer is imported here only.
+"""
+
+from __future__ import annotations
+
+import io
+import zipfile
+
+from leaffab.errors import LeaffabError
+
+_OLE2 = b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1"
+_BOMS = ((b"\x00\x00\xfe\xff", "utf-32-be"), (b"\xff\xfe\x00\x00", "utf-32-le"), (b"\xef\xbb\xbf", "utf-8-sig"),
+         (b"\xff\xfe", "utf-16-le"), (b"\xfe\xff", "utf-16-be"))
+# charset-normalizer needs the part of the file with letters in it; the numbers below add nothing
+_DETECT_BYTES = 65536
+
+
+def spreadsheet_format(raw: bytes) -> str | None:
+    """``"xls"``, ``"xlsx"``, ``"xlsm"`` or ``"ods"`` when ``raw`` is such a workbook, else None."""
+    if raw.startswith(_OLE2):
+        return "xls"
+    if raw.startswith(b"PK\x03\x04"):
+        try:
+            with zipfile.ZipFile(io.BytesIO(raw)) as z:
+                names = set(z.namelist())
+                if "xl/workbook.xml" in names:
+                    types = z.read("[Content_Types].xml") if "[Content_Types].xml" in names else b""
+                    return "xlsm" if b"macroEnabled" in types or "xl/vbaProject.bin" in names else "xlsx"
+                if "mimetype" in names and z.read("mimetype").startswith(b"application/vnd.oasis.opendocument"):
+                    return "ods"
+        except (zipfile.BadZipFile, KeyError, OSError):
+            return None
+    return None
+
+
+def _utf16_without_bom(raw: bytes) -> str | None:
+    sample = raw[:4096]
+    if len(sample) < 8:
+        return None
+    even, odd = sample[0::2], sample[1::2]
+    if odd.count(0) > 0.9 * len(odd) and even.count(0) < 0.1 * len(even):
+        return "utf-16-le"
+    if even.count(0) > 0.9 * len(even) and odd.count(0) < 0.1 * len(odd):
+        return "utf-16-be"
+    return None
+
+
+def decode(path, raw: bytes) -> tuple[str, str]:
+    """The text of ``raw`` and the name of its encoding; refuses binary data naming ``path``."""
+    for bom, encoding in _BOMS:
+        if raw.startswith(bom):
+            return _strict(path, raw[len(bom):] if encoding != "utf-8-sig" else raw, encoding), encoding.replace(
+                "-sig", "")
+    utf16 = _utf16_without_bom(raw)
+    if utf16:
+        return _strict(path, raw, utf16), utf16
+    if b"\x00" in raw[:65536]:
+        raise LeaffabError(f"{path}: not a CSV file or spreadsheet (binary data)")
+    try:
+        return raw.decode("utf-8"), "utf-8"
+    except UnicodeDecodeError:
+        pass
+    from charset_normalizer import from_bytes
+
+    for sample in (_letters(raw), raw):
+        best = from_bytes(sample).best()
+        if best is not None:
+            try:
+                return raw.decode(best.encoding), best.encoding
+            except (UnicodeDecodeError, LookupError):
+                continue
+    raise LeaffabError(f"{path}: not a CSV file (no text encoding reads it)")
+
+
+def _letters(raw: bytes) -> bytes:
+    """The first lines of the file that hold non-ASCII bytes (the names), for a fast detection."""
+    lines = [ln for ln in raw[: 4 * _DETECT_BYTES].splitlines(keepends=True) if any(b > 127 for b in ln)]
+    return b"".join(lines)[:_DETECT_BYTES] or raw[:_DETECT_BYTES]
+
+
+def _strict(path, raw: bytes, encoding: str) -> str:
+    try:
+        return raw.decode(encoding)
+    except UnicodeDecodeError as exc:
+        raise LeaffabError(f"{path}: not valid {encoding} text (byte {exc.start})") from None
