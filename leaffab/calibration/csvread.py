@@ -48,9 +48,11 @@ class TestData:
 
 
 def load_test(path: str | Path, *, columns: dict[str, str | None] | None = None, sheet: str | None = None,
-              block: int | None = None, specimen: int | None = None) -> TestData:
-    """Read a test-machine export into internal units (see :func:`leaffab.readers.read_data`)."""
-    reading = read_data(path, columns=columns, sheet=sheet, block=block, specimen=specimen)
+              block: int | None = None, specimen: int | None = None, reading=None) -> TestData:
+    """Read a test-machine export into internal units (see :func:`leaffab.readers.read_data`);
+    ``reading`` is a reading already made of ``path`` (by ``leaffab inspect``)."""
+    if reading is None:
+        reading = read_data(path, columns=columns, sheet=sheet, block=block, specimen=specimen)
     p = reading.path
     arrays = {role: reading.values(role) for role in reading.roles}
     used = [r for r in ("displacement", "force", "angle", "moment", "cycle") if r in arrays]

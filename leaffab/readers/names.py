@@ -43,7 +43,9 @@ NAMES: dict[str, tuple[str, ...]] = {
     ),
     "cycle": (
         "total cycle count", "cycle count", "total cycles", "cycle", "cycles", "elapsed cycles", "cycle number",
-        "zykluszahl", "zyklenzahl", "zyklus", "zyklen", "zyklusnummer", "schwingspiele", "schwingspiel",  # de
+        "segment count", "segments",
+        "zykluszahl", "zyklenzahl", "zyklus", "zyklen", "zyklusnummer", "schwingspiele", "schwingspiel",
+        "segmentzähler", "segmente",  # de
         "nombre de cycles", "numéro de cycle",  # fr
         "ciclo", "ciclos", "número de ciclo",  # es
         "cicli", "numero di cicli",  # it

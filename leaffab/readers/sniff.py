@@ -65,16 +65,63 @@ def decode(path, raw: bytes) -> tuple[str, str]:
         return raw.decode("utf-8"), "utf-8"
     except UnicodeDecodeError:
         pass
+    return _detected(path, raw)
+
+
+# Code pages of the vendors' Windows installations, tried besides charset-normalizer's own guesses:
+# on the few letters of a header its first guess can be wrong (cp775 for a German "Prüfzeit").
+_WINDOWS = ("cp1252", "cp1250", "gb18030", "cp932", "big5", "cp1251", "cp949")
+
+
+def _detected(path, raw: bytes) -> tuple[str, str]:
+    """Decode with the encoding under which the header reads best.
+
+    Candidates are charset-normalizer's matches (in its order of confidence) and the vendors' code
+    pages; each decodes the lines holding non-ASCII bytes, and the one under which most column names
+    and units are recognised wins (ties keep charset-normalizer's order).
+    """
     from charset_normalizer import from_bytes
 
-    for sample in (_letters(raw), raw):
-        best = from_bytes(sample).best()
-        if best is not None:
-            try:
-                return raw.decode(best.encoding), best.encoding
-            except (UnicodeDecodeError, LookupError):
-                continue
+    sample = _letters(raw)
+    candidates = [m.encoding for m in from_bytes(sample)] + list(_WINDOWS)
+    best = None
+    for rank, enc in enumerate(dict.fromkeys(candidates)):
+        try:
+            text = sample.decode(enc)
+        except (UnicodeDecodeError, LookupError):
+            continue
+        key = (_recognised(text), -rank)
+        if best is None or key > best[0]:
+            best = (key, enc)
+    if best is not None:
+        try:
+            return raw.decode(best[1]), best[1]
+        except UnicodeDecodeError:
+            pass
+    guess = from_bytes(raw).best()
+    if guess is not None:
+        return str(guess), guess.encoding
     raise LeaffabError(f"{path}: not a CSV file (no text encoding reads it)")
+
+
+def _recognised(text: str) -> int:
+    """How well a decoded header reads: 3 per exactly known column name, less for partial matches,
+    1 per known unit."""
+    import re
+
+    from leaffab.readers import names, units
+
+    score = 0
+    for cell in re.split(r"[,;\t\r\n]+", text):
+        cell = cell.strip().strip('"')
+        if not cell:
+            continue
+        hit = names.match(cell)
+        if hit is not None:
+            score += 3 - hit[1][0]
+        elif units.looks_like_unit(cell):
+            score += 1
+    return score
 
 
 def _letters(raw: bytes) -> bytes:

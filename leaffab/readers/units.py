@@ -25,7 +25,9 @@ FACTORS: dict[str, dict[str, float]] = {
               "grad": math.pi / 180, "rad": 1.0},
     "moment": {"nmm": 1.0, "nm": 1e3, "mnm": 1.0, "knmm": 1e3, "knm": 1e6, "lbfin": LBF_N * 25.4,
                "ncm": 10.0},
-    "count": {"": 1.0, "-": 1.0, "1": 1.0, "cycles": 1.0, "cycle": 1.0, "count": 1.0, "#": 1.0},
+    # MTS counts segments (half cycles): two per cycle
+    "count": {"": 1.0, "-": 1.0, "1": 1.0, "cycles": 1.0, "cycle": 1.0, "count": 1.0, "#": 1.0, "segments": 0.5,
+              "segmente": 0.5, "segment": 0.5},
 }
 
 # unit assumed when a column names none (the CLI help says so)

@@ -1,0 +1,94 @@
+"""What ``leaffab inspect`` reports: the reading of a test file exactly as ``calibrate`` reads it.
+
+The JSON keys are the issue 11 Contract. Cycles are counted on the compression the way calibrate
+counts them (cycle column, labels, or the displacement reversals), without needing the fixture.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from leaffab.calibration import cycles as cyc
+from leaffab.calibration.csvread import load_test
+from leaffab.readers import read_data
+from leaffab.readers.text import DELIMITER_NAMES
+
+
+def _compression(data) -> tuple[np.ndarray | None, str | None]:
+    """The compression (larger = more loaded) and a sentence on the direction of loading."""
+    if data.displacement_mm is not None and np.ptp(data.displacement_mm) > 0:
+        d = data.displacement_mm - data.displacement_mm[0]
+        if data.force_N is not None and np.ptp(data.force_N) > 0:
+            f = data.force_N
+            loaded = np.abs(f) >= np.percentile(np.abs(f), 95)
+            sign = -1.0 if np.median(d[loaded]) < 0 else 1.0
+            fsign = "negative" if np.median(f[loaded]) < 0 else "positive"
+            return sign * d, (f"the sample is loaded as {data.label('displacement')} "
+                              f"{'decreases' if sign < 0 else 'increases'} from its first row (zeroed there); "
+                              f"{data.label('force')} is {fsign} under load")
+        return d, None
+    if data.angle_rad is not None:
+        return -np.abs(data.angle_rad), f"the sample is loaded as {data.label('angle')} closes"
+    return None, None
+
+
+def inspect_file(path: str | Path, *, columns=None, sheet=None, block=None, specimen=None) -> tuple[dict, list[str]]:
+    """The Contract document of ``leaffab inspect --json`` and the extra lines of the text report."""
+    reading = read_data(path, columns=columns, sheet=sheet, block=block, specimen=specimen)
+    data = load_test(path, reading=reading)
+    compression, direction = _compression(data)
+    cycles_found, source = 0, None
+    notes: list[str] = list(data.notes) + list(data.warnings)
+    if compression is not None and compression.size >= 3 and np.ptp(compression) > 0:
+        found, cycle_notes, source = cyc.split_cycles(compression, data.cycle, source=data.cycle_source or "column")
+        cycles_found = int(sum(c.complete for c in found))
+        notes += cycle_notes
+    columns_doc = []
+    for col in reading.block.columns:
+        unit, scale = reading.unit_scale(col)
+        columns_doc.append({"name": col.header, "role": reading.role_of(col), "unit": unit, "scale_to_si": scale})
+    doc = {
+        "format": reading.format,
+        "encoding": reading.encoding,
+        "delimiter": reading.delimiter,
+        "decimal": reading.decimal,
+        "sheet": reading.sheet,
+        "blocks": reading.blocks,
+        "block": reading.block.number,
+        "specimen": reading.block.specimen,
+        "rows": data.rows,
+        "cycles_found": cycles_found,
+        "cycle_source": source,
+        "columns": columns_doc,
+    }
+    extra = [f"header row: line {reading.block.header_line}",
+             f"units row: {'line ' + str(reading.block.units_line) if reading.block.units_line else 'none'}"]
+    if direction:
+        extra.append(f"direction of loading: {direction}")
+    text_cols = [c.header for c in reading.block.columns if c.kind == "text"]
+    if text_cols:
+        extra.append("text columns kept aside: " + ", ".join(repr(t) for t in text_cols))
+    extra += [f"note: {n}" for n in notes]
+    return doc, extra
+
+
+def inspect_text(doc: dict, extra: list[str], path: str) -> str:
+    """The human-readable report."""
+    delim = DELIMITER_NAMES.get(doc["delimiter"], doc["delimiter"])
+    lines = [f"{path}: {doc['format']}" + (f", encoding {doc['encoding']}" if doc["encoding"] else "")
+             + (f", {delim}-separated" if delim else "")
+             + (f", decimal {'comma' if doc['decimal'] == ',' else 'point'}" if doc["decimal"] else "")
+             + (f", sheet '{doc['sheet']}'" if doc["sheet"] else ""),
+             f"block {doc['block']} of {doc['blocks']}" + (f" (specimen {doc['specimen']})" if doc["specimen"] else "")
+             + f", {doc['rows']} rows, {doc['cycles_found']} complete cycles"
+             + (f" (from the {'cycle column' if doc['cycle_source'] == 'column' else 'cycle labels' if doc['cycle_source'] == 'labels' else 'displacement reversals'})"
+                if doc["cycle_source"] else "")]
+    lines += [f"  {line}" for line in extra[:2]]
+    lines.append("  columns:")
+    for c in doc["columns"]:
+        scale = "unknown" if c["scale_to_si"] is None else f"{c['scale_to_si']:g}"
+        lines.append(f"    {c['name']!r:40} role {c['role'] or '-':13} unit {c['unit'] or '-':8} to SI x {scale}")
+    lines += [f"  {line}" for line in extra[2:]]
+    return "\n".join(lines)
