@@ -28,6 +28,10 @@ COLUMN_ROLES = ("displacement", "force", "cycle", "angle", "moment")
 # A crease test sample is millimetres to a metre wide; outside, the number is a unit mistake (and a
 # subnormal width would make kappa_per_width overflow to inf).
 MIN_WIDTH_MM, MAX_WIDTH_MM = 1e-3, 1e4
+# The end of a loading branch below this share of its peak moment is a collapse, not a spring.
+COLLAPSE_SHARE = 0.8
+# Below this R^2 the loading branch is not the line M = k (rest - rho); the fit is reported with a warning.
+MIN_R_SQUARED = 0.9
 
 
 @dataclass(frozen=True)
@@ -223,6 +227,10 @@ def calibrate_file(path: str | Path, *, width_mm: float, flap_length_mm: float |
     notes += cycle_notes
     complete = [c for c in cycles if c.complete]
     if not complete:
+        if len(cycles) <= 1:
+            raise LeaffabError(f"{p}: no complete loading cycle found: {_motion_label(data, measured)} "
+                               "never goes back (a monotonic test such as a crush test); a cyclic test must load "
+                               "and unload the sample at least once")
         raise LeaffabError(f"{p}: no complete loading cycle found (the sample must be loaded and unloaded "
                            "at least once)")
     warnings: list[str] = []
@@ -243,7 +251,12 @@ def calibrate_file(path: str | Path, *, width_mm: float, flap_length_mm: float |
             failure = f
     if failure is not None:
         raise LeaffabError(_no_fit_message(p, data, measured, last, failure))
+    _refuse_collapse(p, data, measured, last, moment)
     final = fits[-1][1]
+    if final.r_squared < MIN_R_SQUARED:
+        warnings.append(f"the loading branch of cycle {last.number} is far from the line M = k (rest - rho) "
+                        f"(R^2 = {final.r_squared:.3f} < {MIN_R_SQUARED}); the crease does not behave as a linear "
+                        "spring over this range")
     branch_rows = last.peak - last.start + 1
     if final.points < fit.FEW_POINTS:
         warnings.append(f"only {final.points} of the {branch_rows} rows of cycle {last.number}'s loading branch "
@@ -273,6 +286,25 @@ def calibrate_file(path: str | Path, *, width_mm: float, flap_length_mm: float |
         curves=Curves(angle, moment, tuple(cycles), last.start + final.fitted),
         notes=tuple(notes),
     )
+
+
+def _motion_label(data: TestData, measured: str) -> str:
+    return data.label("angle") if measured == "moment" else data.label("displacement")
+
+
+def _refuse_collapse(p: Path, data: TestData, measured: str, last: cyc.Cycle, moment: np.ndarray) -> None:
+    """A loading branch whose moment falls well below its peak before the greatest compression is a
+    collapse (a crush test, a buckling flap), not the spring of DESIGN-NOTES section 7."""
+    m = moment[last.loading]
+    if m.size < 10:
+        return
+    peak = float(np.percentile(m, 99))
+    tail = float(np.median(m[-max(3, m.size // 50):]))
+    if peak > 0 and tail < COLLAPSE_SHARE * peak:
+        raise LeaffabError(
+            f"{p}: cycle {last.number}: the {'moment' if measured == 'moment' else 'force'} in {data.label(measured)} "
+            f"falls to {100 * tail / peak:.0f} % of its peak while the sample is still being compressed: a collapse "
+            "(crush test), not a crease spring; there is no spring to fit")
 
 
 def _no_fit_message(p: Path, data: TestData, measured: str, last: cyc.Cycle, failure: fit.NoFit) -> str:

@@ -11,7 +11,11 @@ from leaffab.calibration.calibrate import KAPPA_UNIT, CalibrationResult
 from leaffab.plots.output import figure_bytes
 
 FORMATS = (".png", ".svg", ".pdf")
-_MAX_POINTS_PER_LOOP = 400  # thin long records: the loops read the same, the file stays small
+# Thin long records for drawing only (the fit used every point): the loops read the same and the
+# figure stays a few hundred kB however long the test (issue 15: 1e6 rows gave a 24 MB SVG).
+_MAX_POINTS_PER_LOOP = 400
+_MAX_LOOP_POINTS = 20000  # over all loops together
+_MAX_FITTED_POINTS = 2000
 
 
 def calibration_figure(result: CalibrationResult, *, fmt: str = "png") -> bytes:
@@ -33,13 +37,15 @@ def calibration_figure(result: CalibrationResult, *, fmt: str = "png") -> bytes:
         ax, ax_k = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.25, 1]})
         bounds = [c.start for c in curves.cycles] + [m.size]
         n = len(curves.cycles)
+        per_loop = max(20, min(_MAX_POINTS_PER_LOOP, _MAX_LOOP_POINTS // max(n, 1)))
         for i, c in enumerate(curves.cycles):
             a, b = c.start, bounds[i + 1]
-            step = max(1, (b - a) // _MAX_POINTS_PER_LOOP)
+            step = max(1, -(-(b - a) // per_loop))
             shade = 0.15 + 0.55 * (i + 1) / max(n, 1)
             ax.plot(deg[a:b:step], m[a:b:step], color="0.45", alpha=shade, lw=0.6)
         rows = curves.fitted_rows
-        ax.plot(deg[rows], m[rows], ".", color="tab:blue", ms=3,
+        shown = rows[:: max(1, -(-rows.size // _MAX_FITTED_POINTS))]
+        ax.plot(deg[shown], m[shown], ".", color="tab:blue", ms=3,
                 label=f"cycle {result.cycle_used}, loading branch (fitted)")
         rest = result.rest_angle_deg
         span = np.linspace(float(deg[rows].min()), rest, 50)

@@ -8,6 +8,7 @@ minus that angle.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -47,6 +48,10 @@ def from_cal_json(obj: dict, *, where: str) -> CalibrationValues:
                   float(rest.get("stderr") or 0.0))
     except (KeyError, TypeError, ValueError) as exc:
         raise LeaffabError(f"{where}: not a leaffab calibration (missing or bad key {exc})") from None
+    names = ("kappa_per_width.value", "kappa_per_width.stderr", "rest_angle.value", "rest_angle.stderr")
+    for key, v in zip(names, values):
+        if not math.isfinite(v):
+            raise LeaffabError(f"{where}: {key} is {v!r}, not a finite number; re-run 'leaffab calibrate'")
     if values[0] < 0 or not 0 <= values[2] <= 180:
         raise LeaffabError(f"{where}: kappa_per_width must be >= 0 and rest_angle in [0, 180] deg")
     src = obj.get("source")

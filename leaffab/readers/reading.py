@@ -121,6 +121,15 @@ def read_data(path: str | Path, *, columns: dict[str, str | None] | None = None,
             notes.append(f"sheet '{sheet_name}' of {len(sheet_list)} was read"
                          + ("" if sheet else " (the first with a table of numbers; choose with --sheet)"))
     chosen = _pick_block(p, blocks, block, specimen, notes)
+    if delimiter is not None and len(chosen.columns) >= 2 and sum(
+            not c.header.startswith("column ") for c in chosen.columns) == 1:
+        other = [d for d in ",;\t" if d != delimiter and d in chosen.columns[0].header]
+        if other:
+            from leaffab.readers.text import DELIMITER_NAMES
+
+            raise LeaffabError(f"{p}: mixed separators: the header (line {chosen.header_line}) is "
+                               f"{DELIMITER_NAMES[other[0]]}-separated but the data rows are "
+                               f"{DELIMITER_NAMES[delimiter]}-separated; save the file with one separator")
     if chosen.header_line is None:
         raise LeaffabError(f"{p}: no header row above the data (line {chosen.lines[0]}); the column names are "
                            "needed to tell force from displacement")
@@ -198,9 +207,10 @@ def _assign_roles(path, block: Block, wanted: dict[str, str | None]) -> dict[str
                                f"and {role} (--{role}-col)")
         if col.kind == "text":
             raise LeaffabError(f"{path}: column '{col.header}' (--{role}-col) holds text, not numbers")
-        _check_unit(path, col, role, f" (--{role}-col)")
         by_user[col.index] = role
         chosen[role] = col
+    for role, col in chosen.items():
+        _check_unit(path, col, role, f" (--{role}-col)")
     candidates: dict[str, list[tuple[tuple[int, int], Column]]] = {}
     for col in block.columns:
         if col.index in by_user or col.kind == "text":
