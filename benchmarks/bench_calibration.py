@@ -1,4 +1,6 @@
-"""Time the calibration of a 100-cycle, 200,000-row test export (target: under 2 s).
+"""Time the calibration of a 100-cycle, 200,000-row test export (target: under 2 s), the reader on a
+25,000-row .xls (target: under 3 s, whole process), and the figure of a 1,000,000-row test (issue 15:
+it must stay a few MB; it was 24 MB).
 
 Plain Python; prints numbers. Run: ``python benchmarks/bench_calibration.py``.
 """
@@ -56,6 +58,40 @@ def main() -> None:
                                "--initial-angle", "100", "--plot", str(Path(tmp) / "cal.png")], check=True,
                        stdout=subprocess.DEVNULL)
         print(f"leaffab calibrate --plot cal.png (whole process): {time.perf_counter() - s:.3f} s")
+
+        s = time.perf_counter()
+        subprocess.run(args + ["inspect", str(path)], check=True, stdout=subprocess.DEVNULL)
+        print(f"leaffab inspect, 200k-row CSV (whole process): {time.perf_counter() - s:.3f} s")
+
+        xls = _write_xls(gen, Path(tmp) / "25k.xls")
+        s = time.perf_counter()
+        subprocess.run(args + ["calibrate", str(xls), "--width", "25", "--flap-length", "20",
+                               "--initial-angle", "100"], check=True, stdout=subprocess.DEVNULL)
+        print(f"leaffab calibrate, 25k-row .xls (whole process): {time.perf_counter() - s:.3f} s")
+
+        big = gen.write_instron(Path(tmp) / "1M.csv", gen.Truth(n_cycles=250, points_per_cycle=4000))
+        svg = Path(tmp) / "1M.svg"
+        s = time.perf_counter()
+        subprocess.run(args + ["calibrate", str(big), "--width", "25", "--flap-length", "20",
+                               "--initial-angle", "100", "--plot", str(svg)], check=True, stdout=subprocess.DEVNULL)
+        print(f"leaffab calibrate --plot .svg, 1,000,001 rows (whole process): {time.perf_counter() - s:.3f} s, "
+              f"calibration.svg {svg.stat().st_size / 1e6:.2f} MB")
+
+
+def _write_xls(gen, path: Path) -> Path:
+    """A 25,000-row Bluehill-like .xls (needs xlwt from the test extra)."""
+    import xlwt
+
+    sim = gen.simulate(gen.Truth(n_cycles=25, points_per_cycle=1000))
+    wb = xlwt.Workbook()
+    ws = wb.add_sheet("Results")
+    for j, h in enumerate(["Time (s)", "Extension (mm)", "Load (N)", "Total Cycle Count"]):
+        ws.write(0, j, h)
+    for i, row in enumerate(zip(sim["time_s"], sim["extension_mm"], sim["load_N"], sim["cycle"])):
+        for j, v in enumerate(row):
+            ws.write(1 + i, j, float(v))
+    wb.save(str(path))
+    return path
 
 
 if __name__ == "__main__":

@@ -103,7 +103,7 @@ def read_data(path: str | Path, *, columns: dict[str, str | None] | None = None,
 
         decoded, encoding = sniff.decode(p, raw)
         rows, numbers, delimiter, decimal = textmod.read_rows(p, decoded)
-        blocks, why = find_blocks(rows, numbers, decimal)
+        blocks, why = find_blocks(rows, numbers, decimal, delimiter)
         fmt_name = {"\t": "tsv", " ": "text"}.get(delimiter, "csv")
         sheet_name, sheet_list = None, ()
         if not blocks:

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from leaffab.readers import units
-from leaffab.readers.text import number
+from leaffab.readers.text import Plain, bulk_numbers, number
 
 _LABEL = re.compile(r"^\s*(\d+)\s*[-_:. ]\s*\D")
 _SPECIMEN = re.compile(r"(specimen|sample|probe|próbka|probka|éprouvette|eprouvette|probeta|provino|试样|样品|試験片)"
@@ -124,10 +124,24 @@ def _classify(row: list, decimal: str) -> tuple[int, list]:
     return (_DATA if nums else _TEXT), cells
 
 
-def find_blocks(rows: list[list], line_numbers: list[int], decimal: str) -> tuple[list[Block], str | None]:
-    """Every data block in ``rows`` and, when there is none, why (for the message)."""
+def _split_plain(line: str, delimiter: str | None) -> list[str]:
+    line = line.replace('"', "")
+    return line.split() if delimiter in (None, " ") else [c.strip() for c in line.split(delimiter)]
+
+
+def find_blocks(rows: list, line_numbers: list[int], decimal: str,
+                delimiter: str | None = None) -> tuple[list[Block], str | None]:
+    """Every data block in ``rows`` and, when there is none, why (for the message).
+
+    A row is a list of cells, or a :class:`~leaffab.readers.text.Plain` line of numbers that is only
+    split when its block is not all plain lines (then the block is parsed in one go).
+    """
     kinds, cells = [], []
     for row in rows:
+        if type(row) is Plain:
+            kinds.append(_DATA if row.strip(' \t"' + (delimiter or "")) else _BLANK)
+            cells.append(row)
+            continue
         k, c = _classify(row, decimal)
         kinds.append(k)
         cells.append(c)
@@ -142,7 +156,7 @@ def find_blocks(rows: list[list], line_numbers: list[int], decimal: str) -> tupl
             if kinds[j] == _DATA:
                 last = j
             j += 1
-        if any(sum(isinstance(v, float) for v in cells[r]) >= 2 for r in range(i, last + 1)):
+        if any(_numbers_in(cells[r], delimiter) >= 2 for r in range(i, last + 1)):
             runs.append((i, last + 1))
         i = j
     if not runs:
@@ -153,12 +167,19 @@ def find_blocks(rows: list[list], line_numbers: list[int], decimal: str) -> tupl
     prev_end = 0
     for a, b in runs:
         above = [r for r in range(prev_end, a) if kinds[r] == _TEXT]
-        blocks.append(_block(len(blocks) + 1, cells, kinds, above, a, b, line_numbers))
+        blocks.append(_block(len(blocks) + 1, cells, kinds, above, a, b, line_numbers, decimal, delimiter))
         prev_end = b
     return blocks, None
 
 
-def _block(number_: int, cells, kinds, above: list[int], a: int, b: int, line_numbers) -> Block:
+def _numbers_in(row, delimiter) -> int:
+    if type(row) is Plain:
+        return len(_split_plain(row, delimiter))
+    return sum(isinstance(v, float) for v in row)
+
+
+def _block(number_: int, cells, kinds, above: list[int], a: int, b: int, line_numbers, decimal: str,
+           delimiter: str | None) -> Block:
     header_row = units_row = None
     if above:
         if len(above) >= 2 and _is_units_row(cells[above[-1]]) and above[-1] == _prev_nonblank(kinds, a):
@@ -174,7 +195,16 @@ def _block(number_: int, cells, kinds, above: list[int], a: int, b: int, line_nu
             break
     spec = _SPECIMEN.search(label) if label else None
     data_rows = [r for r in range(a, b) if kinds[r] == _DATA]
-    width = max(len(cells[r]) for r in data_rows)
+    bulk = None
+    if all(type(cells[r]) is Plain for r in data_rows):
+        bulk = bulk_numbers([cells[r] for r in data_rows], delimiter or " ", decimal)
+    if bulk is None:  # split the plain lines of this block one by one
+        for r in data_rows:
+            if type(cells[r]) is Plain:
+                cells[r] = _classify(_split_plain(cells[r], delimiter), decimal)[1]
+        width = max(len(cells[r]) for r in data_rows)
+    else:
+        width = bulk.shape[1]
     head = cells[header_row] if header_row is not None else []
     unit_cells = cells[units_row] if units_row is not None else []
     width = max(width, min(len(head), width))
@@ -187,6 +217,14 @@ def _block(number_: int, cells, kinds, above: list[int], a: int, b: int, line_nu
         name, unit = split_header(cell)
         if not unit and idx < len(unit_cells) and isinstance(unit_cells[idx], str):
             unit = unit_cells[idx].strip().strip("()[]").strip()
+        header = cell or f"column {idx + 1}"
+        if bulk is not None:
+            arr = bulk[:, idx]
+            bad = ~np.isfinite(arr)
+            first = int(lines[np.flatnonzero(bad)[0]]) if bad.any() else None
+            columns.append(Column(idx, header, name or header, unit, "number", int(bad.sum()), first))
+            values[idx] = arr
+            continue
         col = [cells[r][idx] if idx < len(cells[r]) else "" for r in data_rows]
         filled = [v for v in col if v != ""]
         numeric = [v for v in filled if isinstance(v, float)]

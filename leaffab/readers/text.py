@@ -9,8 +9,10 @@ of the data, so that a file whose lines disagree is refused as mixed rather than
 from __future__ import annotations
 
 import csv
-import io
+import re
 from collections import Counter
+
+import numpy as np
 
 from leaffab.errors import LeaffabError
 
@@ -71,33 +73,82 @@ def sniff(lines: list[str]) -> tuple[str, str] | None:
     return None if best is None else (best[1], best[2])
 
 
-def read_rows(path, text: str) -> tuple[list[list[str]], list[int], str, str]:
-    """Rows of cells, the 1-based line number of each row, the delimiter and the decimal mark."""
+class Plain(str):
+    """A raw line that holds only numbers, delimiters and quotes: parsed in bulk per block (fast)."""
+
+
+def _plain_pattern(delimiter: str, decimal: str) -> re.Pattern:
+    allowed = re.escape("0123456789eE+-\"" + decimal + ("" if delimiter == " " else delimiter))
+    if delimiter == " ":
+        return re.compile(f"[{allowed}\\s]*")
+    d = re.escape(delimiter)
+    # no empty cell inside the row (it would shift the columns when split on white space)
+    return re.compile(f"(?!\\s*{d})(?!.*{d}\\s*{d})[{allowed} \\t]*")
+
+
+def _tail_with_digits(lines: list[str], start: int, step: int, count: int) -> list[int]:
+    out, i = [], start
+    while 0 <= i < len(lines) and len(out) < count:
+        if _DIGIT.search(lines[i]):
+            out.append(i)
+        i += step
+    return out
+
+
+_DIGIT = re.compile(r"\d")
+
+
+def read_rows(path, text: str) -> tuple[list, list[int], str, str]:
+    """Rows (lists of cells, or :class:`Plain` lines of numbers), the 1-based line number of each row,
+    the delimiter and the decimal mark."""
     lines = text.splitlines()
-    with_digits = [i for i, line in enumerate(lines) if any(ch.isdigit() for ch in line)]
-    tail = [lines[i] for i in with_digits[-_SNIFF_LINES:]]
-    dialect = sniff(tail)
+    tail_idx = _tail_with_digits(lines, len(lines) - 1, -1, _SNIFF_LINES)[::-1]
+    dialect = sniff([lines[i] for i in tail_idx])
     if dialect is None:
         raise LeaffabError(f"{path}: not a CSV file with a table of numbers (no rows of numbers found with "
                            "comma, semicolon, tab or spaces between fields)")
-    if len(with_digits) > 2 * _SNIFF_LINES:
-        head_idx = with_digits[len(with_digits) // 10: len(with_digits) // 10 + _SNIFF_LINES]
-        head = sniff([lines[i] for i in head_idx])
+    if len(lines) > 4 * _SNIFF_LINES:
+        head_idx = _tail_with_digits(lines, len(lines) // 10, 1, _SNIFF_LINES)
+        head = sniff([lines[i] for i in head_idx]) if head_idx and head_idx[0] < tail_idx[0] else None
         if head is not None and head != dialect:
             raise LeaffabError(
                 f"{path}: mixed separators: line {head_idx[0] + 1} reads as {_describe(head)} but line "
-                f"{with_digits[-1] + 1} as {_describe(dialect)}; save the file with one separator")
+                f"{tail_idx[-1] + 1} as {_describe(dialect)}; save the file with one separator")
     delim, dec = dialect
-    if delim == " ":
-        rows = [line.split() for line in lines]
-        numbers = list(range(1, len(lines) + 1))
-    else:
-        reader = csv.reader(io.StringIO(text, newline=""), delimiter=delim)
-        rows, numbers = [], []
-        for row in reader:
-            rows.append(row)
-            numbers.append(reader.line_num)
-    return rows, numbers, delim, dec
+    plain = _plain_pattern(delim, dec).fullmatch
+    rows: list = []
+    for line in lines:
+        if plain(line):
+            rows.append(Plain(line))
+        elif delim == " ":
+            rows.append(line.split())
+        else:
+            rows.append([c.strip() for c in next(csv.reader([line], delimiter=delim), [])])
+    return rows, list(range(1, len(lines) + 1)), delim, dec
+
+
+def bulk_numbers(lines: list[str], delimiter: str, decimal: str) -> np.ndarray | None:
+    """Plain lines of numbers as a 2-D array, or None when they do not all have the same width."""
+    block = "\n".join(lines).replace('"', "")
+    if decimal == ",":
+        block = block.replace(",", ".")
+    if delimiter != " ":
+        block = block.replace(delimiter, " ")
+    tokens = block.split()
+    width = len(lines[0].replace('"', "").replace(delimiter, " ").split()) if delimiter != " " else len(lines[0].split())
+    if width == 0 or len(tokens) != width * len(lines):
+        return None
+    try:
+        arr = np.array(tokens, dtype=float).reshape(len(lines), width)
+    except ValueError:
+        return None
+    # every row must have the width (a short row and a long one could add up)
+    if delimiter != " ":
+        counts = np.fromiter((ln.rstrip().rstrip(delimiter).count(delimiter) for ln in lines), dtype=np.int64,
+                             count=len(lines))
+        if np.any(counts != width - 1):
+            return None
+    return arr
 
 
 def _describe(dialect: tuple[str, str]) -> str:
