@@ -1,0 +1,62 @@
+"""``leaffab coupon``: cut files and instructions for single-crease calibration test samples."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from leaffab.commands import common
+from leaffab.errors import LeaffabError
+
+HELP = "write cut files (every layer) and test instructions for single-crease calibration coupons"
+DESCRIPTION = (HELP + " (DESIGN-NOTES section 7). Each coupon is the design's crease of the chosen role built as on "
+               "the leaf (layers, comb, set-back, PET strip perforated at one bridge length g); width and flap "
+               "length come from [calibration] unless given.")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("coupon", help=HELP, description=DESCRIPTION)
+    common.add_design_argument(p)
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--gaps", metavar="MM,MM,...", help="bridge lengths g, one coupon each (default: [pet].gap_mm)")
+    p.add_argument("--crease", default="boundary", metavar="ROLE",
+                   help="crease role to build (boundary, main_inner, main_outer, sub; default: boundary)")
+    p.add_argument("--width", type=float, metavar="MM", help="coupon width = crease length (default: [calibration] width_mm)")
+    p.add_argument("--flap-length", type=float, metavar="MM",
+                   help="flap length a on each side (default: [calibration] flap_length_mm)")
+    p.add_argument("--initial-angle", type=float, metavar="DEG",
+                   help="initial fold angle for the instructions (default: [calibration] initial_angle_deg, else 100)")
+    p.add_argument("--format", default="dxf,svg", metavar="dxf,svg", help="comma-separated file formats")
+    p.add_argument("--kerf", type=float, metavar="MM", help="laser kerf in mm (default: [fabrication].kerf_mm)")
+    p.set_defaults(run=run)
+
+
+def _gaps(text: str | None, design) -> tuple[float, ...]:
+    if text is None:
+        return (float(design.pet.gap_mm),)
+    try:
+        return tuple(float(t) for t in text.split(",") if t.strip())
+    except ValueError:
+        raise LeaffabError(f"--gaps {text}: expected comma-separated lengths in mm, e.g. 8,11.5,15") from None
+
+
+def run(args) -> int:
+    import math
+
+    from leaffab import atomic
+    from leaffab.commands.cut import parse_formats
+    from leaffab.fabrication.coupon import coupon_outputs, fabricate_coupons
+
+    formats = parse_formats(args.format)
+    if args.initial_angle is not None and not 0 < args.initial_angle < 180:
+        raise LeaffabError(f"--initial-angle {args.initial_angle:g}: the initial fold angle must be in (0, 180) deg")
+    if args.kerf is not None and not (args.kerf >= 0 and math.isfinite(args.kerf)):
+        raise LeaffabError(f"--kerf {args.kerf:g}: expected a kerf width >= 0 mm")
+    design = common.load(args)
+    cs = fabricate_coupons(design, gaps_mm=_gaps(args.gaps, design), role=args.crease, width_mm=args.width,
+                           flap_length_mm=args.flap_length, kerf_mm=args.kerf)
+    outputs = coupon_outputs(cs, formats=formats, initial_angle_deg=args.initial_angle)
+    outdir = Path(args.output)
+    for path in atomic.write_many({outdir / name: data for name, data in sorted(outputs.items())},
+                                  protect=common.inputs(args)):
+        print(path)
+    return 0
