@@ -201,3 +201,11 @@ def test_fuzzed_csv_gives_a_result_or_exactly_the_error_contract(header, sep, ro
         else:
             doc = json.loads(out.read_text())
             assert math.isfinite(doc["kappa_per_width"]["value"]) and math.isfinite(doc["rest_angle"]["value"])
+
+
+def test_no_recognised_column_lists_every_column_with_its_unit(tmp_path):
+    p = tmp_path / "odd.csv"
+    p.write_text("Zeitpunkt (s);Kanal 1 (mm);Kanal 2 (N);Bemerkung\n"
+                 + "".join(f"{i};{i % 7};{i % 5};ok\n" for i in range(50)))
+    _one_line_error(("calibrate", p, *FIXTURE), "no force column", "'Kanal 1' [mm]", "'Kanal 2' [N]",
+                    "'Bemerkung' [no unit] (text)")

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 from leaffab.commands import common
 
-HELP = "fit crease stiffness per width and rest angle to a cyclic single-crease test (CSV)"
+HELP = "fit crease stiffness per width and rest angle to a cyclic single-crease test"
 
 DESCRIPTION = (
-    HELP + " (DESIGN-NOTES section 7). The CSV may hold displacement and force (then give the fixture: "
-    "--flap-length and --initial-angle) or fold angle and crease moment. The spring M = k (rest - rho) is "
-    "fitted to the loading branch of the last complete cycle; kappa_per_width = k / width. Units are read "
-    "from the header (N, kN, mN, lbf; mm, m, in; deg, rad; N mm, N m); a column without a unit is taken as "
-    "mm, N, deg or N mm."
+    HELP + " (DESIGN-NOTES section 7). The file (CSV/TSV/TXT/DAT or an .xls/.xlsx/.xlsm/.ods workbook) may hold "
+    "displacement and force (then give the fixture: --flap-length and --initial-angle) or fold angle and crease "
+    "moment; `leaffab inspect DATA` shows how it is read. The spring M = k (rest - rho) is fitted to the loading "
+    "branch of the last complete cycle; kappa_per_width = k / width. Units are read from the header (N, kN, mN, "
+    "lbf; mm, m, in; deg, rad; N mm, N m); a column without a unit is taken as mm, N, deg or N mm."
 )
 
 
