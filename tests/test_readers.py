@@ -123,3 +123,43 @@ def test_cycle_col_none_counts_reversals_instead(fixtures, run_cli):
     doc = json.loads(run_cli("inspect", fixtures["bluehill_en"].path, "--cycle-col", "none", "--json")[1])
     assert doc["cycle_source"] == "reversals" and doc["cycles_found"] == 4
     assert {c["name"]: c["role"] for c in doc["columns"]}["Total Cycle Count"] is None
+
+
+def test_format_is_told_by_content_not_by_the_file_name(fixtures, run_cli, tmp_path):
+    # Bluehill's "Save as .xls" of older versions writes tab-separated text under an .xls name
+    text = fixtures["utf16_fr"].path
+    fake = tmp_path / "export.xls"
+    fake.write_bytes(text.read_bytes())
+    doc = json.loads(run_cli("inspect", fake, "--json")[1])
+    assert doc["format"] == "tsv" and doc["encoding"] == "utf-16-le"
+    real = tmp_path / "workbook.csv"
+    real.write_bytes(fixtures["bluehill_xls_zh"].path.read_bytes())
+    assert json.loads(run_cli("inspect", real, "--json")[1])["format"] == "xls"
+
+
+def test_inspect_still_shows_the_columns_when_calibrate_would_stop(run_cli, tmp_path):
+    p = tmp_path / "two_loads.csv"
+    p.write_text("Extension (mm),Load (N),Load (kN)\n" + "".join(f"{i % 9},{i % 5},{i % 5 / 1000}\n" for i in range(60)))
+    code, out, err = run_cli("inspect", p)
+    assert code == 0, err
+    assert "note: two columns could be the force: 'Load (N)' and 'Load (kN)'" in out
+    q = tmp_path / "lbs.csv"
+    q.write_text("Extension (mm),Load (lbs)\n" + "".join(f"{i % 9},{i % 5}\n" for i in range(60)))
+    code, out, err = run_cli("inspect", q)
+    assert code == 0 and "calibrate would stop here" in out and "unknown force unit 'lbs'" in out
+    assert run_cli("calibrate", q, "--width", "25", "--flap-length", "20", "--initial-angle", "100")[0] == 2
+
+
+def test_units_row_with_units_leaffab_does_not_use_keeps_the_names(run_cli, tmp_path):
+    p = tmp_path / "units.csv"
+    rows = "".join(f"{i * 0.1:.1f},{i % 9},{(i % 9) / 1000:.4f},{(i % 9) / 20:.3f},{i % 9 * 3},{1},{i % 2}\n"
+                   for i in range(60))
+    p.write_text("Time,Extension,Load,Strain,Stress,Setpoint,Day\ns,mm,kN,mm/mm,MPa,kN,d\n" + rows)
+    doc = json.loads(run_cli("inspect", p, "--json")[1])
+    cols = {c["name"]: c for c in doc["columns"]}
+    assert list(cols) == ["Time", "Extension", "Load", "Strain", "Stress", "Setpoint", "Day"]
+    assert cols["Load"]["role"] == "force" and cols["Load"]["scale_to_si"] == 1000
+    assert cols["Strain"]["unit"] == "mm/mm" and cols["Strain"]["scale_to_si"] is None
+    assert cols["Day"]["unit"] == "d" and cols["Setpoint"]["role"] is None
+    code, _, err = run_cli("inspect", p, "--force-col", "kN")
+    assert code == 2 and "no column named 'kN'" in err

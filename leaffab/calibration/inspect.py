@@ -12,6 +12,7 @@ import numpy as np
 
 from leaffab.calibration import cycles as cyc
 from leaffab.calibration.csvread import load_test
+from leaffab.errors import LeaffabError
 from leaffab.readers import read_data
 from leaffab.readers.text import DELIMITER_NAMES
 
@@ -36,8 +37,13 @@ def _compression(data) -> tuple[np.ndarray | None, str | None]:
 
 def inspect_file(path: str | Path, *, columns=None, sheet=None, block=None, specimen=None) -> tuple[dict, list[str]]:
     """The Contract document of ``leaffab inspect --json`` and the extra lines of the text report."""
-    reading = read_data(path, columns=columns, sheet=sheet, block=block, specimen=specimen)
-    data = load_test(path, reading=reading)
+    reading = read_data(path, columns=columns, sheet=sheet, block=block, specimen=specimen, strict=False)
+    try:
+        data = load_test(path, reading=reading)
+    except LeaffabError as exc:
+        # what was read is still worth showing; the reason calibrate would stop is the last note
+        return _doc(reading, reading.rows, 0, None), _extra(reading, None, list(reading.notes) + [
+            f"calibrate would stop here: {exc}"])
     compression, direction = _compression(data)
     cycles_found, source = 0, None
     notes: list[str] = list(data.notes) + list(data.warnings)
@@ -45,11 +51,15 @@ def inspect_file(path: str | Path, *, columns=None, sheet=None, block=None, spec
         found, cycle_notes, source = cyc.split_cycles(compression, data.cycle, source=data.cycle_source or "column")
         cycles_found = int(sum(c.complete for c in found))
         notes += cycle_notes
+    return _doc(reading, data.rows, cycles_found, source), _extra(reading, direction, notes)
+
+
+def _doc(reading, rows: int, cycles_found: int, source: str | None) -> dict:
     columns_doc = []
     for col in reading.block.columns:
         unit, scale = reading.unit_scale(col)
         columns_doc.append({"name": col.header, "role": reading.role_of(col), "unit": unit, "scale_to_si": scale})
-    doc = {
+    return {
         "format": reading.format,
         "encoding": reading.encoding,
         "delimiter": reading.delimiter,
@@ -58,11 +68,14 @@ def inspect_file(path: str | Path, *, columns=None, sheet=None, block=None, spec
         "blocks": reading.blocks,
         "block": reading.block.number,
         "specimen": reading.block.specimen,
-        "rows": data.rows,
+        "rows": rows,
         "cycles_found": cycles_found,
         "cycle_source": source,
         "columns": columns_doc,
     }
+
+
+def _extra(reading, direction: str | None, notes: list[str]) -> list[str]:
     extra = [f"header row: line {reading.block.header_line}",
              f"units row: {'line ' + str(reading.block.units_line) if reading.block.units_line else 'none'}"]
     if direction:
@@ -70,8 +83,7 @@ def inspect_file(path: str | Path, *, columns=None, sheet=None, block=None, spec
     text_cols = [c.header for c in reading.block.columns if c.kind == "text"]
     if text_cols:
         extra.append("text columns kept aside: " + ", ".join(repr(t) for t in text_cols))
-    extra += [f"note: {n}" for n in notes]
-    return doc, extra
+    return extra + [f"note: {n}" for n in notes]
 
 
 def inspect_text(doc: dict, extra: list[str], path: str) -> str:

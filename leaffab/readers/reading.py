@@ -86,11 +86,12 @@ class Reading:
 
 
 def read_data(path: str | Path, *, columns: dict[str, str | None] | None = None, sheet: str | None = None,
-              block: int | None = None, specimen: int | None = None) -> Reading:
+              block: int | None = None, specimen: int | None = None, strict: bool = True) -> Reading:
     """Read ``path`` (CSV/TSV/TXT/DAT or .xls/.xlsx/.xlsm/.ods) and recognise its columns.
 
     ``columns`` maps a role to the column name the user gave (with or without its unit); the cycle
-    role may be ``"none"`` to ignore a cycle column.
+    role may be ``"none"`` to ignore a cycle column. With ``strict=False`` (``leaffab inspect``) two
+    columns that fit one role equally well leave the role open, with a note, instead of an error.
     """
     p = Path(path)
     raw = read_input(p, what="data file")
@@ -133,7 +134,7 @@ def read_data(path: str | Path, *, columns: dict[str, str | None] | None = None,
     if chosen.header_line is None:
         raise LeaffabError(f"{p}: no header row above the data (line {chosen.lines[0]}); the column names are "
                            "needed to tell force from displacement")
-    roles = _assign_roles(p, chosen, columns or {})
+    roles = _assign_roles(p, chosen, columns or {}, notes if not strict else None)
     return Reading(p, hashlib.sha256(raw).hexdigest(), fmt_name, encoding, delimiter, decimal, sheet_name,
                    sheet_list, len(blocks), chosen, roles, tuple(notes))
 
@@ -194,7 +195,7 @@ def _find_named(path, block: Block, wanted: str, flag: str) -> Column:
     raise LeaffabError(f"{path}: no column named {wanted!r} ({flag}); the columns are {listed}")
 
 
-def _assign_roles(path, block: Block, wanted: dict[str, str | None]) -> dict[str, Column]:
+def _assign_roles(path, block: Block, wanted: dict[str, str | None], notes: list[str] | None) -> dict[str, Column]:
     chosen: dict[str, Column] = {}
     by_user: dict[int, str] = {}
     for role, name in wanted.items():
@@ -233,7 +234,11 @@ def _assign_roles(path, block: Block, wanted: dict[str, str | None]) -> dict[str
         best = [c for r, c in ranked if r == ranked[0][0]]
         if len(best) > 1 and role not in ("time", "cycle"):
             listed = " and ".join(f"'{c.header}'" for c in best)
-            raise LeaffabError(f"{path}: two columns could be the {role}: {listed}; choose one with --{role}-col")
+            msg = f"two columns could be the {role}: {listed}; choose one with --{role}-col"
+            if notes is None:
+                raise LeaffabError(f"{path}: {msg}")
+            notes.append(msg)
+            continue
         chosen[role] = best[0]
     return chosen
 
