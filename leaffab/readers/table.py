@@ -89,8 +89,11 @@ def _unit_like(text: str) -> bool:
 
 
 def _is_units_row(cells: list[str]) -> bool:
+    """At least half the cells are units, and none is a column name ("Cycle" is a count unit too)."""
+    from leaffab.readers.names import match
+
     filled = [c for c in cells if c]
-    if not filled:
+    if not filled or any(isinstance(c, str) and match(c) is not None for c in filled):
         return False
     unitish = sum(units.looks_like_unit(c) or bool(re.fullmatch(r"[(\[][^()\[\]]*[)\]]", c)) for c in filled)
     return 2 * unitish >= len(filled)
