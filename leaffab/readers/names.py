@@ -43,9 +43,9 @@ NAMES: dict[str, tuple[str, ...]] = {
     ),
     "cycle": (
         "total cycle count", "cycle count", "total cycles", "cycle", "cycles", "elapsed cycles", "cycle number",
-        "segment count", "segments",
+        "segment count",
         "zykluszahl", "zyklenzahl", "zyklus", "zyklen", "zyklusnummer", "schwingspiele", "schwingspiel",
-        "segmentzähler", "segmente",  # de
+        "segmentzähler",  # de
         "nombre de cycles", "numéro de cycle",  # fr
         "ciclo", "ciclos", "número de ciclo",  # es
         "cicli", "numero di cicli",  # it
