@@ -163,3 +163,11 @@ def test_units_row_with_units_leaffab_does_not_use_keeps_the_names(run_cli, tmp_
     assert cols["Day"]["unit"] == "d" and cols["Setpoint"]["role"] is None
     code, _, err = run_cli("inspect", p, "--force-col", "kN")
     assert code == 2 and "no column named 'kN'" in err
+
+
+def test_a_units_row_with_a_count_unit_that_is_also_a_name_is_still_a_units_row(run_cli, tmp_path):
+    p = tmp_path / "u.csv"
+    p.write_text("Time,Extension,Load,Cycle\ns,mm,N,cycles\n" + "".join(f"{i},{i % 9},{i % 5},{i // 10}\n" for i in range(60)))
+    doc = json.loads(run_cli("inspect", p, "--json")[1])
+    assert [c["name"] for c in doc["columns"]] == ["Time", "Extension", "Load", "Cycle"]
+    assert [c["role"] for c in doc["columns"]] == ["time", "displacement", "force", "cycle"]

@@ -88,15 +88,20 @@ def _unit_like(text: str) -> bool:
     return 0 < len(t) <= 6 and not re.search(r"\s", t) and not (t.isalpha() and len(t) > 4)
 
 
-def _is_units_row(cells: list[str]) -> bool:
-    """At least half the cells are units, and none is a column name ("Cycle" is a count unit too)."""
+def _is_units_row(cells: list) -> bool:
+    """At least half the cells are units, and more cells are only units than only column names
+    ("cycles" is both a count unit and a name: "s, mm, N, cycles" is a units row, "cycle, fold angle
+    (deg)" a header)."""
     from leaffab.readers.names import match
 
-    filled = [c for c in cells if c]
-    if not filled or any(isinstance(c, str) and match(c) is not None for c in filled):
+    filled = [c for c in cells if isinstance(c, str) and c]
+    if not filled or len(filled) < sum(1 for c in cells if c != ""):
         return False
-    unitish = sum(units.looks_like_unit(c) or bool(re.fullmatch(r"[(\[][^()\[\]]*[)\]]", c)) for c in filled)
-    return 2 * unitish >= len(filled)
+    unit = [units.looks_like_unit(c) or bool(re.fullmatch(r"[(\[][^()\[\]]*[)\]]", c)) for c in filled]
+    name = [match(c) is not None for c in filled]
+    unit_only = sum(u and not n for u, n in zip(unit, name))
+    name_only = sum(n and not u for u, n in zip(unit, name))
+    return 2 * sum(unit) >= len(filled) and unit_only > name_only
 
 
 def _classify(row: list, decimal: str) -> tuple[int, list]:
