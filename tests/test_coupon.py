@@ -106,3 +106,15 @@ def test_coupon_without_fixture_values_or_with_a_bad_role_is_one_line_error(run_
     assert code == 2 and "no crease of that role" in err
     code, _, err = run_cli("coupon", DESIGN, "-o", tmp_path / "c", "--gaps", "8,x")
     assert code == 2 and "--gaps" in err and len(err.strip().splitlines()) == 1
+
+
+def test_each_coupon_is_labelled_with_its_gap_and_reruns_are_byte_identical(coupon_dir, tmp_path):
+    from leaffab.cli import main
+
+    texts = [e.dxf.text for e in _entities(coupon_dir / "paper_top.dxf", "ENGRAVE", "TEXT")]
+    for g in GAPS:
+        assert any(t.startswith(f"g {g:g} mm: {math.floor(W / (C + g))} cuts") for t in texts), texts
+    again = tmp_path / "again"
+    assert main(["coupon", str(DESIGN), "-o", str(again), "--gaps", ",".join(f"{g:g}" for g in GAPS)]) == 0
+    for path in coupon_dir.iterdir():
+        assert (again / path.name).read_bytes() == path.read_bytes(), path.name
