@@ -92,8 +92,9 @@ def test_paper_layers_part_along_the_crease_with_the_leafs_gaps(coupon_dir):
 
 def test_instructions_give_the_calibrate_command_for_each_gap(coupon_dir):
     text = (coupon_dir / "instructions.md").read_text()
-    for g in GAPS:
-        assert f"--width 25 --flap-length 20 --initial-angle 100 -o CAL-g{g:g}.json" in text
+    for g in GAPS:  # --width is w_eff = w - m c, the width the energy model multiplies kappa_per_width by
+        w_eff = W - math.floor(W / (C + g)) * C
+        assert f"--width {w_eff:g} --flap-length 20 --initial-angle 100 -o CAL-g{g:g}.json" in text
     assert "100 cycles" in text and "rho0 = 100 deg" in text
 
 

@@ -47,6 +47,7 @@ class CouponSet:
     kerf_mm: float
     layers: tuple  # cutset.LayerCut, compensated
     labels: tuple  # (insert, text) per coupon
+    has_pet: bool = True
 
 
 @dataclass(frozen=True)
@@ -139,7 +140,7 @@ def _fabricate(design, *, gaps_mm, role, width_mm, flap_length_mm, kerf_mm) -> C
                          gap_mm=float(g), name=frame.label)
         perforations.append(perf)
         strips = pet_strips([frame], {k: perf}, design.pet, outline) if has_pet else ()
-        labels.append(((x0, -a - LABEL_GAP_MM - 3.5), f"g {g:g} mm: {perf.n_cuts} cuts"))
+        labels.append(((x0, -a - LABEL_GAP_MM - 3.5), f"g {g:g} mm: {perf.n_cuts} cuts" if has_pet else "no PET"))
         for s in stack:
             bucket = per_layer[s.name]
             if s.role == "panel":
@@ -179,7 +180,7 @@ def _fabricate(design, *, gaps_mm, role, width_mm, flap_length_mm, kerf_mm) -> C
         layers.append(LayerCut(s, comp, tuple(names), tuple(shorten_line(ln, h) for ln in lines),
                                tuple(offset_polygon(snap(p), h) for p in liner)))
     return CouponSet(design, role, float(w), float(a), tuple(float(g) for g in gaps_mm), tuple(perforations), gaps,
-                     math.degrees(valley), math.degrees(mountain), marks, kerf, tuple(layers), tuple(labels))
+                     math.degrees(valley), math.degrees(mountain), marks, kerf, tuple(layers), tuple(labels), has_pet)
 
 
 def _layer_label(design, layer, kerf_mm: float, role: str) -> str:
@@ -231,7 +232,7 @@ def instructions_markdown(cs: CouponSet, *, initial_angle_deg: float | None = No
         "| --- | --- | --- | --- |",
     ]
     for k, (g, p) in enumerate(zip(cs.gaps_mm, cs.perforations)):
-        lines.append(f"| {k + 1} | {g:g} | {p.n_cuts} | {p.w_eff_mm:.3f} |")
+        lines.append(f"| {k + 1} | {g:g} | {p.n_cuts if cs.has_pet else 0} | {p.w_eff_mm if cs.has_pet else w:.3f} |")
     lines += [
         "",
         "## Make",
@@ -253,8 +254,15 @@ def instructions_markdown(cs: CouponSet, *, initial_angle_deg: float | None = No
         "## Calibrate",
         "",
     ]
-    for k, g in enumerate(cs.gaps_mm):
-        lines.append(f"- coupon {k + 1} (g {g:g} mm): `leaffab calibrate TEST-{k + 1}.csv --width {w:g} "
+    lines += [
+        "`--width` is the coupon's effective width w_eff (the PET left between the cuts), not its full width: the "
+        "energy model takes a perforated crease's stiffness as k = kappa_per_width * w_eff (DESIGN-NOTES section 6), "
+        "so the calibration must divide the coupon's k by the same w_eff.",
+        "",
+    ]
+    for k, (g, p) in enumerate(zip(cs.gaps_mm, cs.perforations)):
+        width = p.w_eff_mm if cs.has_pet else w
+        lines.append(f"- coupon {k + 1} (g {g:g} mm): `leaffab calibrate TEST-{k + 1}.csv --width {width:.4g} "
                      f"--flap-length {a:g} --initial-angle {rho0:g} -o CAL-g{g:g}.json`")
     lines += ["", "`leaffab inspect TEST.csv` shows how the machine's export is read before you calibrate.", ""]
     return "\n".join(lines)
