@@ -63,6 +63,13 @@ def main() -> None:
         subprocess.run(args + ["inspect", str(path)], check=True, stdout=subprocess.DEVNULL)
         print(f"leaffab inspect, 200k-row CSV (whole process): {time.perf_counter() - s:.3f} s")
 
+        uv = _write_univert(gen, Path(tmp) / "univert.csv")
+        s = time.perf_counter()
+        subprocess.run(args + ["calibrate", str(uv), "--width", "25", "--flap-length", "20",
+                               "--initial-angle", "100"], check=True, stdout=subprocess.DEVNULL)
+        print(f"leaffab calibrate, 200k-row CellScale-like CSV with text columns (whole process): "
+              f"{time.perf_counter() - s:.3f} s")
+
         xls = _write_xls(gen, Path(tmp) / "25k.xls")
         s = time.perf_counter()
         subprocess.run(args + ["calibrate", str(xls), "--width", "25", "--flap-length", "20",
@@ -76,6 +83,16 @@ def main() -> None:
                                "--initial-angle", "100", "--plot", str(svg)], check=True, stdout=subprocess.DEVNULL)
         print(f"leaffab calibrate --plot .svg, 1,000,001 rows (whole process): {time.perf_counter() - s:.3f} s, "
               f"calibration.svg {svg.stat().st_size / 1e6:.2f} MB")
+
+
+def _write_univert(gen, path: Path) -> Path:
+    """200,001 rows with a SetName text column and '3-Stretch' cycle labels (slow path of the reader)."""
+    sim = gen.simulate(gen.Truth(n_cycles=100, points_per_cycle=2000))
+    lines = ["SetName,Cycle,Time(S),Displacement(mm),Force(N)"]
+    lines += [f"Sinusoid,{c}-{'Stretch' if ld else 'Recover'},{t:.3f},{d:.4f},{f:.5f}"
+              for c, ld, t, d, f in zip(sim["cycle"], sim["loading"], sim["time_s"], sim["extension_mm"], sim["load_N"])]
+    path.write_text("\n".join(lines) + "\n")
+    return path
 
 
 def _write_xls(gen, path: Path) -> Path:

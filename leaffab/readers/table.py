@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from leaffab.readers import units
-from leaffab.readers.text import Plain, bulk_numbers, number
+from leaffab.readers.text import NUMBER, Plain, bulk_numbers
 
 _LABEL = re.compile(r"^\s*(\d+)\s*[-_:. ]\s*\D")
 _SPECIMEN = re.compile(r"(specimen|sample|probe|próbka|probka|éprouvette|eprouvette|probeta|provino|试样|样品|試験片)"
@@ -105,31 +105,48 @@ def _is_units_row(cells: list) -> bool:
 
 
 def _classify(row: list, decimal: str) -> tuple[int, list]:
-    """(kind, cells) with numbers as floats and other cells as stripped strings."""
+    """(kind, cells): cells as given (stripped strings, or floats from a workbook), trailing empty
+    cells dropped; numbers are converted column by column in :func:`_block`."""
     while row and (row[-1] == "" or (isinstance(row[-1], str) and not row[-1].strip())):
         row = row[:-1]
     if not row:
         return _BLANK, row
-    try:  # fast path: a row of plain numbers
+    is_num = NUMBER[decimal].fullmatch
+    last = row[-1]
+    if type(last) is float or is_num(last) or any(type(c) is float or is_num(c) for c in row):
+        return _DATA, row
+    return _TEXT, [c.strip() if type(c) is str else c for c in row]
+
+
+def _column_numbers(col, decimal: str) -> tuple[np.ndarray | None, int, int]:
+    """(values with NaN where a cell is not a number, numeric cells, filled cells) of one column;
+    values is None for an empty column. All-number columns convert in one numpy call."""
+    try:
         if decimal == ",":
-            return _DATA, [float(c) if isinstance(c, float) else float(c.replace(",", ".")) for c in row]
-        return _DATA, [float(c) for c in row]
+            arr = np.array([v.replace(",", ".") if type(v) is str else v for v in col], dtype=float)
+        else:
+            arr = np.array(col, dtype=float)
+        return arr, arr.size, arr.size
     except ValueError:
         pass
-    cells: list = []
-    nums = 0
-    for c in row:
-        if isinstance(c, float):
-            cells.append(c)
-            nums += 1
-            continue
-        v = number(c, decimal)
-        if v is None:
-            cells.append(c.strip())
+    is_num = NUMBER[decimal].fullmatch
+    vals = []
+    numeric = filled = 0
+    for v in col:
+        if type(v) is float:
+            vals.append(v)
+            numeric += 1
+            filled += 1
+        elif v == "":
+            vals.append(math.nan)
+        elif is_num(v):
+            vals.append(float(v.replace(",", ".") if decimal == "," else v))
+            numeric += 1
+            filled += 1
         else:
-            cells.append(v)
-            nums += 1
-    return (_DATA if nums else _TEXT), cells
+            vals.append(math.nan)
+            filled += 1
+    return (np.array(vals, dtype=float) if filled else None), numeric, filled
 
 
 def _split_plain(line: str, delimiter: str | None) -> list[str]:
@@ -164,7 +181,7 @@ def find_blocks(rows: list, line_numbers: list[int], decimal: str,
             if kinds[j] == _DATA:
                 last = j
             j += 1
-        if any(_numbers_in(cells[r], delimiter) >= 2 for r in range(i, last + 1)):
+        if any(_numbers_in(cells[r], delimiter, decimal) >= 2 for r in range(i, last + 1)):
             runs.append((i, last + 1))
         i = j
     if not runs:
@@ -180,10 +197,11 @@ def find_blocks(rows: list, line_numbers: list[int], decimal: str,
     return blocks, None
 
 
-def _numbers_in(row, delimiter) -> int:
+def _numbers_in(row, delimiter, decimal: str) -> int:
     if type(row) is Plain:
         return len(_split_plain(row, delimiter))
-    return sum(isinstance(v, float) for v in row)
+    is_num = NUMBER[decimal].fullmatch
+    return sum(type(v) is float or bool(is_num(v)) for v in row)
 
 
 def _block(number_: int, cells, kinds, above: list[int], a: int, b: int, line_numbers, decimal: str,
@@ -217,6 +235,9 @@ def _block(number_: int, cells, kinds, above: list[int], a: int, b: int, line_nu
     unit_cells = cells[units_row] if units_row is not None else []
     width = max(width, min(len(head), width))
     lines = np.array([line_numbers[r] for r in data_rows], dtype=np.int64)
+    if bulk is None:  # the block's columns, rows padded to the width with empty cells
+        table = list(zip(*(cells[r] + [""] * (width - len(cells[r])) if len(cells[r]) < width else cells[r]
+                           for r in data_rows)))
     columns, values, texts = [], {}, {}
     for idx in range(width):
         cell = str(head[idx]) if idx < len(head) and head[idx] != "" else ""
@@ -233,23 +254,21 @@ def _block(number_: int, cells, kinds, above: list[int], a: int, b: int, line_nu
             columns.append(Column(idx, header, name or header, unit, "number", int(bad.sum()), first))
             values[idx] = arr
             continue
-        col = [cells[r][idx] if idx < len(cells[r]) else "" for r in data_rows]
-        filled = [v for v in col if v != ""]
-        numeric = [v for v in filled if isinstance(v, float)]
+        col = table[idx]
+        arr, numeric, filled = _column_numbers(col, decimal)
         header = cell or f"column {idx + 1}"
         name = name or header
-        if not filled:
+        if arr is None:
             continue  # an empty column (a trailing delimiter, a spacer column)
-        if 2 * len(numeric) >= len(filled):
-            arr = np.array([v if isinstance(v, float) else math.nan for v in col], dtype=float)
+        if 2 * numeric >= filled:
             bad = ~np.isfinite(arr)
             first = int(lines[np.flatnonzero(bad)[0]]) if bad.any() else None
             columns.append(Column(idx, header, name, unit, "number", int(bad.sum()), first))
             values[idx] = arr
             continue
-        strings = [str(v) for v in col]
+        strings = [str(v).strip() for v in col]
         found = [_LABEL.match(s) for s in strings]
-        if sum(m is not None for m in found) >= 0.9 * len(filled):
+        if sum(m is not None for m in found) >= 0.9 * filled:
             values[idx] = np.array([float(m.group(1)) if m else math.nan for m in found])
             columns.append(Column(idx, header, name, unit, "labels"))
         else:

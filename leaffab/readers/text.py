@@ -23,6 +23,13 @@ _SNIFF_LINES = 80
 DELIMITER_NAMES = {",": "comma", ";": "semicolon", "\t": "tab", " ": "space"}
 
 
+NUMBER = {
+    ".": re.compile(r"\s*(?:[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity))\s*", re.IGNORECASE),
+    ",": re.compile(r"\s*(?:[+-]?(?:\d+,?\d*|,\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity))\s*", re.IGNORECASE),
+}
+"""A cell that is a number in each decimal convention (what float() reads, NaN and inf included)."""
+
+
 def number(cell: str, decimal: str) -> float | None:
     """The cell as a float in this decimal convention, or None when it is not a number."""
     s = cell.strip()
@@ -116,14 +123,17 @@ def read_rows(path, text: str) -> tuple[list, list[int], str, str]:
                 f"{tail_idx[-1] + 1} as {_describe(dialect)}; save the file with one separator")
     delim, dec = dialect
     plain = _plain_pattern(delim, dec).fullmatch
-    rows: list = []
-    for line in lines:
-        if plain(line):
-            rows.append(Plain(line))
-        elif delim == " ":
-            rows.append(line.split())
-        else:
-            rows.append([c.strip() for c in next(csv.reader([line], delimiter=delim), [])])
+    rows: list = [Plain(line) if plain(line) else None for line in lines]
+    other = [i for i, r in enumerate(rows) if r is None]
+    if delim == " ":
+        for i in other:
+            rows[i] = lines[i].split()
+    else:  # one csv reader over every line with text (a reader per line costs more than the parsing)
+        for i, cells in zip(other, csv.reader([lines[i] for i in other], delimiter=delim)):
+            rows[i] = cells  # stripped where it matters (text rows), numbers may keep their spaces
+        for i in other:
+            if rows[i] is None:  # pragma: no cover - csv yields one row per line given
+                rows[i] = []
     return rows, list(range(1, len(lines) + 1)), delim, dec
 
 
