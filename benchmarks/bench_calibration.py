@@ -17,6 +17,20 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 
+def _timed(cmd) -> str:
+    """Run ``cmd``; wall time and the child's CPU time (the machine may be shared: CPU time is the
+    number to compare with the targets when the wall time is inflated by other work)."""
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    s = time.perf_counter()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    wall = time.perf_counter() - s
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return f"{wall:.3f} s wall, {cpu:.3f} s CPU"
+
+
 def _generator():
     spec = importlib.util.spec_from_file_location("generate_example", ROOT / "calibration" / "generate_example.py")
     mod = sys.modules.setdefault("generate_example", importlib.util.module_from_spec(spec))
@@ -48,40 +62,31 @@ def main() -> None:
 
         exe = Path(sys.executable).with_name("leaffab")
         args = [str(exe)] if exe.exists() else [sys.executable, "-m", "leaffab"]
-        s = time.perf_counter()
-        subprocess.run(args + ["calibrate", str(path), "--width", "25", "--flap-length", "20",
-                               "--initial-angle", "100", "-o", str(Path(tmp) / "CAL.json")], check=True,
-                       stdout=subprocess.DEVNULL)
-        print(f"leaffab calibrate (whole process, incl. interpreter start): {time.perf_counter() - s:.3f} s")
-        s = time.perf_counter()
-        subprocess.run(args + ["calibrate", str(path), "--width", "25", "--flap-length", "20",
-                               "--initial-angle", "100", "--plot", str(Path(tmp) / "cal.png")], check=True,
-                       stdout=subprocess.DEVNULL)
-        print(f"leaffab calibrate --plot cal.png (whole process): {time.perf_counter() - s:.3f} s")
+        timing = _timed(args + ["calibrate", str(path), "--width", "25", "--flap-length", "20",
+                               "--initial-angle", "100", "-o", str(Path(tmp) / "CAL.json")])
+        print(f"leaffab calibrate (whole process, incl. interpreter start): {timing}")
+        timing = _timed(args + ["calibrate", str(path), "--width", "25", "--flap-length", "20",
+                               "--initial-angle", "100", "--plot", str(Path(tmp) / "cal.png")])
+        print(f"leaffab calibrate --plot cal.png (whole process): {timing}")
 
-        s = time.perf_counter()
-        subprocess.run(args + ["inspect", str(path)], check=True, stdout=subprocess.DEVNULL)
-        print(f"leaffab inspect, 200k-row CSV (whole process): {time.perf_counter() - s:.3f} s")
+        timing = _timed(args + ["inspect", str(path)])
+        print(f"leaffab inspect, 200k-row CSV (whole process): {timing}")
 
         uv = _write_univert(gen, Path(tmp) / "univert.csv")
-        s = time.perf_counter()
-        subprocess.run(args + ["calibrate", str(uv), "--width", "25", "--flap-length", "20",
-                               "--initial-angle", "100"], check=True, stdout=subprocess.DEVNULL)
-        print(f"leaffab calibrate, 200k-row CellScale-like CSV with text columns (whole process): "
-              f"{time.perf_counter() - s:.3f} s")
+        timing = _timed(args + ["calibrate", str(uv), "--width", "25", "--flap-length", "20",
+                               "--initial-angle", "100"])
+        print(f"leaffab calibrate, 200k-row CellScale-like CSV with text columns (whole process): {timing}")
 
         xls = _write_xls(gen, Path(tmp) / "25k.xls")
-        s = time.perf_counter()
-        subprocess.run(args + ["calibrate", str(xls), "--width", "25", "--flap-length", "20",
-                               "--initial-angle", "100"], check=True, stdout=subprocess.DEVNULL)
-        print(f"leaffab calibrate, 25k-row .xls (whole process): {time.perf_counter() - s:.3f} s")
+        timing = _timed(args + ["calibrate", str(xls), "--width", "25", "--flap-length", "20",
+                                "--initial-angle", "100"])
+        print(f"leaffab calibrate, 25k-row .xls (whole process): {timing}")
 
         big = gen.write_instron(Path(tmp) / "1M.csv", gen.Truth(n_cycles=250, points_per_cycle=4000))
         svg = Path(tmp) / "1M.svg"
-        s = time.perf_counter()
-        subprocess.run(args + ["calibrate", str(big), "--width", "25", "--flap-length", "20",
-                               "--initial-angle", "100", "--plot", str(svg)], check=True, stdout=subprocess.DEVNULL)
-        print(f"leaffab calibrate --plot .svg, 1,000,001 rows (whole process): {time.perf_counter() - s:.3f} s, "
+        timing = _timed(args + ["calibrate", str(big), "--width", "25", "--flap-length", "20",
+                               "--initial-angle", "100", "--plot", str(svg)])
+        print(f"leaffab calibrate --plot .svg, 1,000,001 rows (whole process): {timing}, "
               f"calibration.svg {svg.stat().st_size / 1e6:.2f} MB")
 
 
