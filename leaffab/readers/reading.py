@@ -118,9 +118,9 @@ def read_data(path: str | Path, *, columns: dict[str, str | None] | None = None,
         all_sheets = read_sheets(p, raw)
         sheet_list = tuple(n for n, _ in all_sheets)
         sheet_name, blocks = _pick_sheet(p, all_sheets, sheet)
-        if len(sheet_list) > 1:
-            notes.append(f"sheet '{sheet_name}' of {len(sheet_list)} was read"
-                         + ("" if sheet else " (the first with a table of numbers; choose with --sheet)"))
+        notes.append(f"sheet '{sheet_name}' of {len(sheet_list)} was read"
+                     + ("" if sheet or len(sheet_list) == 1 else
+                        " (the first with a table of numbers; choose with --sheet)"))
     chosen = _pick_block(p, blocks, block, specimen, notes)
     if delimiter is not None and len(chosen.columns) >= 2 and sum(
             not c.header.startswith("column ") for c in chosen.columns) == 1:
