@@ -209,3 +209,20 @@ def test_no_recognised_column_lists_every_column_with_its_unit(tmp_path):
                  + "".join(f"{i};{i % 7};{i % 5};ok\n" for i in range(50)))
     _one_line_error(("calibrate", p, *FIXTURE), "no force column", "'Kanal 1' [mm]", "'Kanal 2' [N]",
                     "'Bemerkung' [no unit] (text)")
+
+
+_PREFIXES = st.sampled_from([b"", b"\xef\xbb\xbf", b"\xff\xfe", b"\xfe\xff", b"PK\x03\x04",
+                             b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1", b"Load (N),Extension (mm)\n"])
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(prefix=_PREFIXES, body=st.binary(max_size=600))
+def test_fuzzed_bytes_give_a_reading_or_exactly_the_error_contract(prefix, body):
+    with tempfile.TemporaryDirectory() as d:
+        data = Path(d) / "f.dat"
+        data.write_bytes(prefix + body)
+        code, _, err = _run("inspect", data, "--json")
+        assert code in (0, 2) and "Traceback" not in err, err
+        if code == 2:
+            lines = err.strip().splitlines()
+            assert len(lines) == 1 and lines[0].startswith("leaffab: error: "), err

@@ -171,3 +171,15 @@ def test_a_units_row_with_a_count_unit_that_is_also_a_name_is_still_a_units_row(
     doc = json.loads(run_cli("inspect", p, "--json")[1])
     assert [c["name"] for c in doc["columns"]] == ["Time", "Extension", "Load", "Cycle"]
     assert [c["role"] for c in doc["columns"]] == ["time", "displacement", "force", "cycle"]
+
+
+def test_half_cycle_counter_and_cycle_col_none_give_the_same_fit(fixtures):
+    f = fixtures["bluehill_en"]
+    t = f.truth
+    kw = dict(width_mm=t.width_mm, flap_length_mm=t.flap_length_mm, initial_angle_deg=t.initial_angle_deg)
+    by_column = calibrate_file(f.path, **kw)
+    by_reversals = calibrate_file(f.path, **kw, columns={"cycle": "none"})
+    assert any("half cycles" in n for n in by_column.notes)
+    assert by_column.cycles_found == by_reversals.cycles_found == t.n_cycles
+    assert by_column.kappa_per_width == pytest.approx(by_reversals.kappa_per_width, rel=2e-3)
+    assert by_column.rest_angle_deg == pytest.approx(by_reversals.rest_angle_deg, abs=0.05)

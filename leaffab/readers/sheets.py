@@ -33,7 +33,9 @@ def _workbook(path, raw: bytes):
 
     try:
         return CalamineWorkbook.from_filelike(io.BytesIO(raw))
-    except Exception as exc:  # calamine raises several types for a damaged workbook
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except BaseException as exc:  # calamine raises several types, and a Rust panic is a BaseException
         raise LeaffabError(f"{path}: the workbook cannot be read ({type(exc).__name__}: {exc})") from None
 
 
@@ -44,7 +46,9 @@ def read_sheets(path, raw: bytes) -> list[tuple[str, list[list[float | str]]]]:
     for name in wb.sheet_names:
         try:
             rows = wb.get_sheet_by_name(name).to_python(skip_empty_area=False)
-        except Exception as exc:
+        except (KeyboardInterrupt, SystemExit):
+            raise
+        except BaseException as exc:
             raise LeaffabError(f"{path}: sheet {name!r} cannot be read ({type(exc).__name__}: {exc})") from None
         out.append((name, [[_cell(v) for v in row] for row in rows]))
     return out
