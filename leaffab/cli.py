@@ -26,7 +26,8 @@ import warnings
 from leaffab import __version__
 from leaffab.errors import Interrupted, LeaffabError
 
-COMMANDS = ("init", "build", "pattern", "landscape", "xi_map", "simulate", "shape", "calibrate", "predict", "tune", "report", "cut", "serve")
+COMMANDS = ("init", "build", "pattern", "landscape", "xi_map", "simulate", "shape", "inspect", "calibrate", "predict", "tune",
+            "report", "cut", "coupon", "serve")
 """Subcommand modules under :mod:`leaffab.commands`, in the order ``--help`` lists them."""
 
 
