@@ -14,6 +14,7 @@ from typing import Any
 
 from leaffab.design.model import (
     BallSpec,
+    DynamicsSpec,
     CalibrationSpec,
     CombSpec,
     CreaseSpec,
@@ -266,6 +267,8 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
                     f"({', '.join(RESERVED_LAYER_NAMES)} are reserved)"
                 )
 
+    dynamics = DynamicsSpec(**simple("dynamics"))
+
     calibration = None
     s, t, w = table("calibration")
     if t is not None:
@@ -286,6 +289,7 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
         layers=layers,
         calibration=calibration,
         source=source,
+        dynamics=dynamics,
     )
 
 
@@ -328,7 +332,10 @@ def dump_design(design: Design) -> str:
     pet = design.pet
     emit("[pet]", {"creases": list(pet.creases), "cut_length_mm": pet.cut_length_mm, "gap_mm": pet.gap_mm,
                    "clearance_mm": pet.clearance_mm, "strip_width_mm": pet.strip_width_mm})
-    emit("[ball]", {"mass_g": design.ball.mass_g, "radius_mm": design.ball.radius_mm})
+    emit("[ball]", {"mass_g": design.ball.mass_g, "radius_mm": design.ball.radius_mm,
+                    "restitution": design.ball.restitution})
+    if design.dynamics.loss_factor is not None:
+        emit("[dynamics]", {"loss_factor": design.dynamics.loss_factor})
     f = design.fabrication
     emit("[fabrication]", {"kerf_mm": f.kerf_mm, "sheet_mm": list(f.sheet_mm), "fold_margin_deg": f.fold_margin_deg,
                            "adhesive_inset_mm": f.adhesive_inset_mm})
@@ -336,7 +343,7 @@ def dump_design(design: Design) -> str:
                                 "side_clearance_mm": f.comb.side_clearance_mm})
     for layer in design.layers:
         emit("[[layers]]", {"name": layer.name, "material": layer.material, "thickness_mm": layer.thickness_mm,
-                            "role": layer.role})
+                            "role": layer.role, "density_kg_m3": layer.density_kg_m3})
     if design.calibration is not None:
         cal = design.calibration
         emit("[calibration]", {key.name: getattr(cal, key.name) for key in SECTIONS_BY_NAME["calibration"].keys})

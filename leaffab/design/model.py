@@ -55,6 +55,7 @@ class BallSpec:
 
     mass_g: float
     radius_mm: float
+    restitution: float = 0.5
 
     @property
     def mass_kg(self) -> float:
@@ -89,6 +90,14 @@ class LayerSpec:
     material: str
     thickness_mm: float
     role: str
+    density_kg_m3: float | None = None
+
+
+@dataclass(frozen=True)
+class DynamicsSpec:
+    """``[dynamics]``: losses of the drop simulation; None means "from the calibration, else the guess"."""
+
+    loss_factor: float | None = None
 
 
 @dataclass(frozen=True)
@@ -121,6 +130,7 @@ class Design:
     layers: tuple[LayerSpec, ...]
     calibration: CalibrationSpec | None = None
     source: Path | None = None
+    dynamics: DynamicsSpec = DynamicsSpec()
 
     @property
     def main(self) -> CreaseSpec:

@@ -184,6 +184,19 @@ SECTIONS: tuple[Section, ...] = (
         keys=(
             Key("mass_g", "float", 22.3, "g", "ball mass", minimum=0.0, minimum_exclusive=True),
             Key("radius_mm", "float", 35.0, "mm", "ball radius", minimum=0.0, minimum_exclusive=True),
+            Key("restitution", "float", 0.5, "",
+                "coefficient of restitution of the ball on the leaf over the plate (`leaffab drop`); the "
+                "default is a GUESS for a polyurethane foam ball (README, drop model)", minimum=0.0, maximum=1.0),
+        ),
+    ),
+    Section(
+        name="dynamics",
+        doc="Losses of the drop simulation (`leaffab drop`, `leaffab window`; README section on the drop model).",
+        keys=(
+            Key("loss_factor", "float", None, "",
+                "crease loss factor eta = (W_load - W_unload) / (W_load + W_unload) of a cycle; default: the "
+                "value `calibrate` fitted (CAL.json `loss_factor`), else 0.1 (a GUESS)", minimum=0.0,
+                maximum=1.0, maximum_exclusive=True),
         ),
     ),
     Section(
@@ -242,6 +255,9 @@ SECTIONS: tuple[Section, ...] = (
             Key("material", "str", REQUIRED, "", "material, for labels and the manifest"),
             Key("thickness_mm", "float", REQUIRED, "mm", "layer thickness", minimum=0.0, minimum_exclusive=True),
             Key("role", "str", REQUIRED, "", "what the layer does", choices=LAYER_ROLES),
+            Key("density_kg_m3", "float", None, "kg/m^3", "material density, for the leaf's mass in `leaffab drop`; "
+                "default: by material name (README, drop model: paper 700, nylon 1140, PET 1380, adhesive 1000)",
+                minimum=0.0, minimum_exclusive=True),
         ),
         defaults=(
             {"name": "paper_bottom", "material": "construction paper", "thickness_mm": 0.5, "role": "panel"},

@@ -1,0 +1,67 @@
+"""Layer densities and the leaf's mass distribution (DESIGN-NOTES section 9: "each layer's thickness
+times its density").
+
+Defaults by material name, used when a ``[[layers]]`` entry gives no ``density_kg_m3``:
+
+- PET film 1380 kg/m^3: biaxially oriented PET (DuPont Teijin Films, Mylar A datasheet: 1.39 g/cm^3).
+- nylon film 1140 kg/m^3: polyamide 6/6 (1.14 g/cm^3, standard handbook value).
+- paper / card / Bristol 700 kg/m^3: a GUESS for heavy drawing card (paperboard spans about
+  600-800 kg/m^3); 0.5 mm then weighs 350 g/m^2.
+- adhesive / tape 1000 kg/m^3: a GUESS for an acrylic pressure-sensitive adhesive film.
+
+The stiffener layer lies only in strips along its creases, so it is a line mass on each crease
+(thickness x density x strip width, per metre of crease); every other layer covers the panels.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from leaffab.errors import LeaffabError
+
+DEFAULT_DENSITIES_KG_M3 = (
+    (r"\bpet\b|polyester|mylar", 1380.0, "PET, Mylar A datasheet 1.39 g/cm^3"),
+    (r"nylon|polyamide", 1140.0, "nylon 6/6, 1.14 g/cm^3"),
+    (r"paper|card|bristol", 700.0, "GUESS: paperboard 600-800 kg/m^3"),
+    (r"adhesive|tape|vhb|tack", 1000.0, "GUESS: acrylic adhesive film"),
+)
+"""(pattern on the lower-case material name, density, source) in the order they are tried."""
+
+
+def layer_density_kg_m3(layer, *, where: str = "design") -> float:
+    """The layer's ``density_kg_m3``, or the default for its material name."""
+    if layer.density_kg_m3 is not None:
+        return float(layer.density_kg_m3)
+    name = layer.material.lower()
+    for pattern, rho, _ in DEFAULT_DENSITIES_KG_M3:
+        if re.search(pattern, name):
+            return rho
+    raise LeaffabError(f"{where}: [[layers]] {layer.name!r}: no default density for material {layer.material!r}; "
+                       "give density_kg_m3")
+
+
+@dataclass(frozen=True)
+class MassModel:
+    """Areal density of the panels (kg/m^2) and line density of the stiffener strips (kg/m)."""
+
+    panel_kg_m2: float
+    stiffener_kg_m: float
+    stiffener_roles: tuple[str, ...]
+
+    def scaled(self, factor: float) -> MassModel:
+        return MassModel(self.panel_kg_m2 * factor, self.stiffener_kg_m * factor, self.stiffener_roles)
+
+
+def mass_model(design, *, density_scale: float = 1.0) -> MassModel:
+    """The leaf's mass distribution from its ``[[layers]]`` (thickness x density per layer)."""
+    where = str(design.source or design.name)
+    panel = 0.0
+    line = 0.0
+    for layer in design.layers:
+        rho = layer_density_kg_m3(layer, where=where) * density_scale
+        if layer.role == "stiffener":
+            line += layer.thickness_mm / 1000.0 * rho * design.pet.strip_width_mm / 1000.0
+        else:
+            panel += layer.thickness_mm / 1000.0 * rho
+    return MassModel(panel, line, tuple(design.pet.creases))
