@@ -17,7 +17,7 @@ import sys
 from leaffab import __version__
 from leaffab.errors import LeaffabError
 
-COMMANDS = ("init", "build", "pattern", "landscape", "xi_map", "simulate", "shape", "calibrate", "predict", "tune", "report", "cut")
+COMMANDS = ("init", "build", "pattern", "landscape", "xi_map", "simulate", "shape", "calibrate", "predict", "drop", "window", "tune", "report", "cut")
 """Subcommand modules under :mod:`leaffab.commands`, in the order ``--help`` lists them."""
 
 

@@ -67,6 +67,7 @@ class CalibrationResult:
     cycle_fits: tuple[CycleFit, ...] = field(repr=False)
     curves: Curves = field(repr=False, compare=False)
     notes: tuple[str, ...] = ()  # how the data were read (for the summary, not the contract)
+    loss: object = field(default=None, compare=False)  # leaffab.calibration.loss.LossFit or None
 
     def to_json_dict(self) -> dict:
         """The ``CAL.json`` / ``--json`` document (issue 6 Contract)."""
@@ -82,6 +83,7 @@ class CalibrationResult:
             "r_squared": self.r_squared,
             "warnings": list(self.warnings),
             "source": {"file": self.source_file, "sha256": self.source_sha256},
+            **({"loss_factor": self.loss.to_json_dict()} if self.loss is not None else {}),
         }
 
     def summary(self) -> str:
@@ -93,6 +95,9 @@ class CalibrationResult:
             f"  rest angle       {self.rest_angle_deg:.2f} +- {self.rest_angle_stderr_deg:.2g} deg",
             f"  stiffness k      {self.stiffness_Nmm_per_rad:.4g} N*mm/rad over {self.sample_width_mm:g} mm width",
         ]
+        if self.loss is not None:
+            lines.append(f"  loss factor      {self.loss.value:.3f} +- {self.loss.stderr:.2g} (hysteresis of cycle "
+                         f"{self.loss.cycle}; drop damping)")
         lines += [f"  note: {n}" for n in self.notes]
         lines += [f"  warning: {w}" for w in self.warnings]
         return "\n".join(lines)
@@ -219,6 +224,8 @@ def calibrate_file(path: str | Path, *, width_mm: float, flap_length_mm: float |
                        for c, f in fits)
     warnings += _settling_warnings(cycle_fits)
     k = final.stiffness_Nmm_per_rad
+    from leaffab.calibration.loss import fit_loss
+
     return CalibrationResult(
         kappa_per_width=k / width_mm,
         kappa_per_width_stderr=final.stiffness_stderr / width_mm,
@@ -236,6 +243,7 @@ def calibrate_file(path: str | Path, *, width_mm: float, flap_length_mm: float |
         cycle_fits=cycle_fits,
         curves=Curves(angle, moment, tuple(cycles), last.start + final.fitted),
         notes=tuple(notes),
+        loss=fit_loss(angle, moment, cycles, last),
     )
 
 

@@ -204,11 +204,12 @@ class _Run:
 
 def simulate_drop(model, height_m: float, *, t_max_s: float = DEFAULT_TIME_S, stop_at: str = "outcome",
                   rtol: float = RTOL, atol: float = ATOL, max_step: float = math.inf,
-                  sample_dt: float = SAMPLE_DT) -> DropResult:
+                  sample_dt: float | None = SAMPLE_DT) -> DropResult:
     """Drop the ball from ``height_m`` (plate to the ball's bottom) onto the leaf at rest open.
 
     ``stop_at``: ``"outcome"`` ends the run when the outcome is decided, ``"trigger"`` as soon as the
     leaf passes the flat state (enough for the trigger height), ``"never"`` runs to ``t_max_s``.
+    ``sample_dt`` None records only the segment ends (the window search needs no time series).
     """
     from scipy.integrate import solve_ivp
 
@@ -241,7 +242,28 @@ def simulate_drop(model, height_m: float, *, t_max_s: float = DEFAULT_TIME_S, st
     def done():
         return (stop_at == "outcome" and outcome is not None) or (stop_at == "trigger" and triggered)
 
+    def cross_flat():
+        nonlocal z, vz, psi, psid, triggered, t_trigger
+        b = run.b
+        i_old = b.inertia(0.0)
+        if run.contact:
+            z, vz = b.floor(0.0), b.floor.d1(0.0) * psid
+            run.contact = False
+        run.closed = not run.closed
+        psi = 0.0
+        psid = psid * math.sqrt(i_old / run.b.inertia(0.0))
+        if run.closed and not triggered:
+            triggered, t_trigger = True, t
+        z = max(z, run.b.floor(0.0))
+        vz, psid = run.impact(z, vz, psi, psid)
+        run.set_sign(psi, psid)
+
     while not done() and t < t_max_s:
+        if (psi > 0 and not run.closed) or (psi < 0 and run.closed):
+            # another event ended the step in which psi passed the flat state
+            cross_flat()
+            if done():
+                break
         if not run.contact:
             # an event handled at the same instant as a contact (a turn, the flat state) must not let
             # the ball start the next flight already inside the leaf
@@ -300,7 +322,7 @@ def simulate_drop(model, height_m: float, *, t_max_s: float = DEFAULT_TIME_S, st
         if idle > 20:
             note = "stopped: events repeat without progress"
             break
-        grid = np.arange(math.ceil(t / sample_dt) * sample_dt, t1, sample_dt)
+        grid = () if sample_dt is None else np.arange(math.ceil(t / sample_dt) * sample_dt, t1, sample_dt)
         for tt in grid:
             yy = sol.sol(tt)
             if run.contact:
@@ -319,18 +341,7 @@ def simulate_drop(model, height_m: float, *, t_max_s: float = DEFAULT_TIME_S, st
         fired = [names[i] for i, te in enumerate(sol.t_events) if len(te) and te[-1] == t1]
         name = fired[0] if fired else "turn"
         if name == "flat":
-            i_old = b.inertia(0.0)
-            if run.contact:
-                z, vz = 0.0 + b.floor(0.0), b.floor.d1(0.0) * psid
-                run.contact = False
-            run.closed = not run.closed
-            psi = 0.0
-            psid = psid * math.sqrt(i_old / run.b.inertia(0.0))
-            if run.closed and not triggered:
-                triggered, t_trigger = True, t
-            z = max(z, run.b.floor(0.0))
-            vz, psid = run.impact(z, vz, psi, psid)
-            run.set_sign(psi, psid)
+            cross_flat()
         elif name == "gap":
             # a new contact within 1 us of the last one: the cup accelerates into the ball faster than
             # it can fly off; end the cascade in persistent contact

@@ -1,0 +1,75 @@
+"""``leaffab drop``: simulate one drop of the ball onto the leaf (DESIGN-NOTES section 9)."""
+
+from __future__ import annotations
+
+from leaffab.commands import common
+
+HELP = "simulate a ball dropped onto the leaf: no_trigger, grasp or trigger_no_hold (README: the drop model)"
+
+
+def register(sub) -> None:
+    p = sub.add_parser("drop", help=HELP, description=HELP + ". Integrates the ball's height and the leaf's "
+                       "uniform mode psi from release until the outcome is decided (or a time limit).")
+    common.add_design_argument(p)
+    common.add_calibration_arguments(p)
+    p.add_argument("--height", type=float, required=True, metavar="M",
+                   help="drop height (m), plate to the ball's bottom")
+    p.add_argument("--offset-mm", type=float, default=0.0, metavar="X",
+                   help="horizontal distance of the ball's centre from O (mm), towards cell 1; see the README "
+                   "for what the model assumes off centre")
+    p.add_argument("--ball-mass", type=float, metavar="G", help="ball mass (g); default: the design's [ball] mass_g")
+    p.add_argument("--time-limit", type=float, default=2.0, metavar="S", help="simulated time limit (s, <= 10)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--plot", metavar="FILE", help="write the time series figure (.png, .svg or .pdf)")
+    p.add_argument("--gif", metavar="FILE", help="write an animation of the leaf and the ball (.gif)")
+    p.set_defaults(run=run)
+
+
+def summary(result, model) -> str:
+    s = result.series
+    lines = [
+        f"{model.design_name}: a {model.ball_mass_kg * 1000:g} g ball from {result.height_m * 1000:.1f} mm"
+        + (f", {result.offset_mm:g} mm off centre" if result.offset_mm else "") + f": {result.outcome}",
+        f"  triggered         {'at t = %.1f ms' % (result.t_trigger_s * 1000) if result.t_trigger_s else 'no'}",
+        f"  impacts           {result.impacts}",
+        f"  energy lost       {s['E_lost_J'][-1] * 1000:.2f} mJ of {(s['E_mech_J'][0] + s['E_lost_J'][0]) * 1000:.2f} mJ",
+        f"  leaf mass         {model.tables.mass_kg * 1000:.2f} g",
+        f"  restitution       {model.restitution:g}",
+        f"  loss factor       {model.loss_factor:.3g} ({model.loss_source})",
+    ]
+    if result.note:
+        lines.append(f"  note: {result.note}")
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    from leaffab import atomic
+    from leaffab.dynamics.inputs import build_model
+    from leaffab.dynamics.simulate import simulate_drop
+
+    plot_fmt = None
+    if args.plot:
+        from leaffab.plots.output import FORMATS
+
+        plot_fmt = common.require_suffix(args.plot, tuple("." + f for f in FORMATS), "--plot").suffix.lower()[1:]
+    if args.gif:
+        common.require_suffix(args.gif, (".gif",), "--gif")
+    design = common.load(args)
+    model, *_ = build_model(args, design)
+    result = simulate_drop(model, args.height, t_max_s=args.time_limit)
+    outputs = {}
+    if plot_fmt:
+        from leaffab.dynamics.figures import drop_figure
+
+        outputs[args.plot] = drop_figure(result, fmt=plot_fmt)
+    if args.gif:
+        from leaffab.dynamics.figures import drop_gif
+        from leaffab.pattern import pattern_for
+
+        outputs[args.gif] = drop_gif(model, pattern_for(design), result)
+    atomic.write_many(outputs, protect=common.inputs(args))
+    if args.json:
+        common.print_json(result.to_json_dict())
+    else:
+        print(summary(result, model))
+    return 0
