@@ -119,42 +119,43 @@ def world_pose(pattern, psi: float, face_of: np.ndarray | None = None):
     return W, verts / 1000.0
 
 
-def _wedge_distance(e: np.ndarray, u: np.ndarray, v: np.ndarray) -> float:
-    """Distance from the unit vector e to the wedge {a u + b v : a, b >= 0} (u, v unit vectors)."""
-    nrm = np.cross(u, v)
-    nrm /= np.linalg.norm(nrm)
-    en = float(e @ nrm)
-    p = e - en * nrm
-    g = np.array([[u @ u, u @ v], [u @ v, v @ v]])
-    a, b = np.linalg.solve(g, [p @ u, p @ v])
-    if a >= 0 and b >= 0:
-        return abs(en)
-    best = 1.0  # O itself
-    for w in (u, v):
-        c = float(e @ w)
-        if c > 0:
-            best = min(best, math.sqrt(max(1.0 - c * c, 0.0)))
-    return best
-
-
-def centred_floor_m(pattern, verts_m: np.ndarray, radius_m: float) -> float:
-    """Lowest height of the ball's bottom above the plate for a ball centred over O.
-
-    Every inner panel is a wedge at O; the ball's centre lies on the vertical axis, so the distance
-    from it to the wedge scales with its height above O: the centre must sit at
-    ``z_O + R / d_min``, d_min the least distance from the unit vertical to an inner wedge. On a
-    dome (open phase) d_min = 1 and the ball touches O; in a cup it rests on the panels.
+def floors_m(verts_m: np.ndarray, faces: np.ndarray, radius_m: float, offset_m: float = 0.0,
+             iterations: int = 48) -> np.ndarray:
+    """Lowest height of the ball's bottom above the plate, for every pose in ``verts_m`` (N x V x 3):
+    the ball's centre at ``(offset_m, 0, zc)`` must keep the distance R from every panel in ``faces``
+    (P x 4 vertex indices, convex). Bisection on zc, vectorised over poses and panels; exact up to
+    2^-48 of the bracket. For a centred ball the panels of one cell suffice (the others are its
+    rotated copies about the axis). The outer panels are not contact surfaces in this model.
     """
-    e = np.array([0.0, 0.0, 1.0])
-    o = verts_m[0]
-    d_min = 1.0
-    for f in pattern.faces[:4]:  # cell 1; the uniform mode is the same in every cell
-        if f[0] != 0:
-            continue
-        u = verts_m[f[1]] - o
-        v = verts_m[f[-1]] - o
-        d_min = min(d_min, _wedge_distance(e, u / np.linalg.norm(u), v / np.linalg.norm(v)))
-    return float(o[2] + radius_m / d_min - radius_m)
+    polys = verts_m[:, faces]  # N, P, 4, 3
+    nrm = np.cross(polys[:, :, 1] - polys[:, :, 0], polys[:, :, 2] - polys[:, :, 0])
+    nrm /= np.linalg.norm(nrm, axis=-1, keepdims=True)
+    a = polys
+    b = np.roll(polys, -1, axis=2)
+    ab = b - a
+    ab2 = (ab * ab).sum(-1)
+
+    def dist(zc):
+        c = np.zeros(polys.shape[:2] + (3,))
+        c[..., 0] = offset_m
+        c[..., 2] = zc[:, None]
+        h = ((c - polys[:, :, 0]) * nrm).sum(-1)
+        foot = c - h[..., None] * nrm
+        side = (np.cross(ab, foot[:, :, None] - a) * nrm[:, :, None]).sum(-1)
+        inside = np.all(side >= 0, axis=-1)
+        s = np.clip(((c[:, :, None] - a) * ab).sum(-1) / ab2, 0.0, 1.0)
+        near = a + s[..., None] * ab
+        edge = np.linalg.norm(c[:, :, None] - near, axis=-1).min(axis=-1)
+        return np.where(inside, np.abs(h), edge)
+
+    lo = verts_m[:, :, 2].min(axis=1) - radius_m
+    hi = verts_m[:, :, 2].max(axis=1) + radius_m + 1e-3
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        ok = np.all(dist(mid) >= radius_m, axis=1)
+        hi = np.where(ok, mid, hi)
+        lo = np.where(ok, lo, mid)
+    return hi - radius_m
 
 
 def _point_polygon_distance(c: np.ndarray, poly: np.ndarray) -> float:
@@ -179,9 +180,8 @@ def _point_polygon_distance(c: np.ndarray, poly: np.ndarray) -> float:
 
 
 def offset_floor_m(pattern, verts_m: np.ndarray, radius_m: float, offset_m: float) -> float:
-    """Lowest height of the ball's bottom when its centre is ``offset_m`` from the axis (towards
-    cell 1) with the leaf in its uniform pose: bisection on the exact sphere-to-panel distance over
-    the inner panels (the outer panels are not contact surfaces in this model)."""
+    """One pose's floor by a scalar bisection over every inner panel (a slow second route to
+    :func:`floors_m`, for the tests)."""
     polys = [verts_m[list(f)] for f in pattern.faces if f[0] == 0]
 
     def clear(zc: float) -> bool:
@@ -196,22 +196,27 @@ def offset_floor_m(pattern, verts_m: np.ndarray, radius_m: float, offset_m: floa
     return hi - radius_m
 
 
+def contact_faces(pattern, offset_m: float) -> np.ndarray:
+    """The panels the ball can touch: the inner panels (those at O); one cell's when centred."""
+    inner = [f for i, f in enumerate(pattern.faces) if f[0] == 0 and (offset_m or pattern.faces_cell[i] == 1)]
+    return np.array(inner)
+
+
 def _tip_indices(pattern) -> list[int]:
     return [pattern.vertex(p, k) for k in range(1, pattern.n_cell + 1) for p in ("E", "G", "H")]
 
 
 def _branch(name, pattern, springs_role, springs, mass: MassModel, psi: np.ndarray, radius_m, offset_m, S, lines):
-    Ws, floors, tips = [], [], []
+    Ws, allv = [], []
     tip_idx = _tip_indices(pattern)
     face_of = _first_face(pattern)
     for x in psi:
         W, verts = world_pose(pattern, float(x), face_of)
         Ws.append(W)
-        if offset_m:
-            floors.append(offset_floor_m(pattern, verts, radius_m, offset_m))
-        else:
-            floors.append(centred_floor_m(pattern, verts, radius_m))
-        tips.append(float(verts[tip_idx, 2].min()))
+        allv.append(verts)
+    allv = np.array(allv)
+    floors = floors_m(allv, contact_faces(pattern, offset_m), radius_m, offset_m)
+    tips = allv[:, tip_idx, 2].min(axis=1)
     Ws = np.array(Ws)  # (points, panels, 3, 3)
     from scipy.interpolate import CubicSpline
 

@@ -162,7 +162,7 @@ class _Run:
         inertia = b.inertia(psi)
         minv = 1.0 / self.m + c1 * c1 / inertia
         if vn >= 0:
-            if vn >= V_STICK:
+            if vn >= V_STICK or self.e == 1.0:  # e = 1 is lossless: no persistent contact
                 return vz, psid
             # touching and (nearly) moving together: persistent contact if the leaf pushes the ball
             lam = -vn / minv
@@ -175,7 +175,7 @@ class _Run:
             self.stuck = False
             self.set_sign(psi, v2[1])
             return v2
-        e = self.e if self.e * -vn >= V_STICK and not plastic else 0.0
+        e = self.e if (self.e * -vn >= V_STICK and not plastic) or self.e == 1.0 else 0.0
         lam = -(1.0 + e) * vn / minv
         self.impact_lost += 0.5 * (1.0 - e * e) * vn * vn / minv
         self.impacts += 1
