@@ -19,7 +19,8 @@ _spec.loader.exec_module(gen)
 TRUTH = gen.Truth(n_cycles=8, tau_cycles=1.0, seed=5)
 FIXTURE = ("--width", "25", "--flap-length", "20", "--initial-angle", "100")
 CONTRACT = {"kappa_per_width", "rest_angle", "stiffness_Nmm_per_rad", "sample_width_mm", "cycles_found",
-            "cycle_used", "points_fitted", "r_squared", "warnings", "source"}
+            "cycle_used", "points_fitted", "r_squared", "warnings", "source",
+            "loss_factor"}  # issue 13 adds the hysteresis loss factor
 
 
 @pytest.fixture
