@@ -13,6 +13,8 @@ def register(sub) -> None:
     common.add_calibration_arguments(p)
     p.add_argument("--drops", metavar="FILE.csv", help="drop-test results, columns height_mm (mm), outcome "
                    "(no_trigger, grasp or trigger_no_hold)")
+    p.add_argument("--window", action="store_true", help="add the simulated capture window (leaffab window; "
+                   "about 10 s) to the report and its E_Gap map")
     p.add_argument("-o", "--output", required=True, metavar="REPORT.html", help="report file to write")
     p.set_defaults(run=run)
 
@@ -28,8 +30,14 @@ def run(args) -> int:
     design = common.load(args)
     drops = read_drops(args.drops) if args.drops else ()
     values, result = common.calibration_inputs(args, design)
+    window = None
+    if args.window:
+        from leaffab.commands.window import window_document
+
+        common.progress("report: capture window")
+        window = window_document(design, args)
     rep = make_report(design, calibration=values, calibration_result=result, drops=drops, drops_path=args.drops,
-                      progress=common.progress)
+                      progress=common.progress, window=window)
     sidecar = out.with_suffix(".json")
     atomic.write_many({sidecar: (json.dumps(rep.data, indent=1, allow_nan=False) + "\n").encode(),
                        out: rep.html.encode()}, protect=common.inputs(args))

@@ -11,7 +11,11 @@ def register(sub) -> None:
     p = sub.add_parser("tune", help=HELP, description=HELP + ". The cut count is an integer, so the reachable "
                        "heights are discrete; the nearest ones are listed.")
     common.add_design_argument(p)
-    p.add_argument("--target-height", type=float, required=True, metavar="M", help="target drop height (m)")
+    target = p.add_mutually_exclusive_group(required=True)
+    target.add_argument("--target-height", type=float, metavar="M", help="target trigger height h* (m)")
+    target.add_argument("--target-window", type=float, metavar="M",
+                        help="a drop height (m) to hold: pick the gap whose simulated capture window (leaffab window) "
+                        "holds it with the most margin; runs the window search for the nearest few gaps")
     common.add_calibration_arguments(p)
     p.add_argument("--min-gap", type=float, default=1.0, metavar="MM",
                    help="shortest bridge between cuts to consider (mm, default 1.0)")
@@ -35,6 +39,8 @@ def run(args) -> int:
     if args.output:
         common.require_suffix(args.output, (".toml",), "-o")
     design = common.load(args)
+    if args.target_window is not None:
+        return _run_window(args, design)
     result = tune(design, args.target_height, common.calibration(args, design), min_gap_mm=args.min_gap)
     if args.output:
         tuned = replace(with_pet_gap(design, result.best.gap_mm), name=f"{design.name}-tuned",
@@ -51,6 +57,42 @@ def run(args) -> int:
     for o in result.nearest:
         mark = "  <-" if o is best else ""
         print(f"    gap {o.gap_mm:7.3f} mm  ->  h* {o.threshold_height_m * 1000:7.1f} mm{mark}")
+    if args.output:
+        print(f"  tuned design written to {args.output}")
+    return 0
+
+
+def _run_window(args, design) -> int:
+    from dataclasses import replace
+
+    from leaffab import atomic
+    from leaffab.design import dump_design
+    from leaffab.design.loader import with_pet_gap
+    from leaffab.dynamics.inputs import calibration_and_loss
+    from leaffab.dynamics.tuning import tune_window
+
+    cal, eta, src = calibration_and_loss(args, design)
+    best, tried = tune_window(design, args.target_window, cal, loss_factor=eta, loss_source=src,
+                              min_gap_mm=args.min_gap, progress=common.progress)
+    if args.output:
+        tuned = replace(with_pet_gap(design, best.gap_mm), name=f"{design.name}-tuned",
+                        description=f"{design.name} with [pet] gap_mm tuned to hold a {args.target_window:g} m drop")
+        atomic.write_text(args.output, dump_design(tuned), protect=common.inputs(args))
+    if args.json:
+        common.print_json({"target_window_m": args.target_window, "best": best.to_json_dict(),
+                           "tried": [t.to_json_dict() for t in tried]})
+        return 0
+
+    def mm(v):
+        return "none" if v is None else f"{v * 1000:.1f} mm"
+
+    verdict = "holds" if best.margin > 0 else "comes nearest to holding (no gap tried holds it)"
+    print(f"{design.name}: gap {best.gap_mm:g} mm {verdict} a {args.target_window * 1000:.0f} mm drop with the most "
+          f"margin (window {mm(best.h_trigger_m)} .. {mm(best.h_escape_m)})")
+    for t in tried:
+        mark = "  <-" if t is best else ""
+        print(f"    gap {t.gap_mm:7.3f} mm  h* {mm(t.h_star_m)}  window {mm(t.h_trigger_m)} .. {mm(t.h_escape_m)}  "
+              f"margin {t.margin if t.margin is not None else float('nan'):+.3f}{mark}")
     if args.output:
         print(f"  tuned design written to {args.output}")
     return 0

@@ -168,7 +168,7 @@ def _landscape_section(design, used) -> tuple[H.Section, dict]:
     return H.Section("landscape", "Energy landscape", body), {k: v for k, v in ls.as_json().items() if k != "path"}
 
 
-def _threshold_section(design, pred, calibration, drops, progress) -> tuple[H.Section, dict | None]:
+def _threshold_section(design, pred, calibration, drops, progress, window=None) -> tuple[H.Section, dict | None]:
     import numpy as np
 
     from leaffab.prediction.design_pet import design_pet_values
@@ -187,15 +187,53 @@ def _threshold_section(design, pred, calibration, drops, progress) -> tuple[H.Se
         return H.Section("threshold", "Drop threshold", body), None
     progress("report: E_Gap map")
     cal_for_map = calibration if calibration is not None else design_pet_values(design)
-    top = max(0.8, 1.5 * pred.threshold_height_m, *(d.height_mm / 1000 * 1.1 for d in drops))
+    ends = (window or {}).get("h_trigger_m"), (window or {}).get("h_escape_m")
+    top = max(0.8, 1.5 * pred.threshold_height_m, *(d.height_mm / 1000 * 1.1 for d in drops),
+              *(1.1 * h for h in ends if h is not None))
     m = egap_map(design, calibration, height_m=np.linspace(0.0, top, 121))
     body += H.figure(egap_figure(m, design_rest_deg=cal_for_map.rest_angle_deg,
-                                 design_threshold_m=pred.threshold_height_m, drops=drops),
+                                 design_threshold_m=pred.threshold_height_m, drops=drops,
+                                 window_m=ends if window is not None else None),
                      "E_Gap over drop height and PET rest angle (paper Fig 4c); the dashed line E_Gap = 0 is the "
                      "trigger threshold. Drop trials: cross no trigger, circle grasp, triangle triggered but not held.")
     egap = {"rest_angle_deg": m.rest_angle_deg.tolist(),
             "threshold_height_m": [None if not math.isfinite(x) else x for x in m.threshold_height_m]}
     return H.Section("threshold", "Drop threshold", body), egap
+
+
+PAPER_DROP_MM = 360.0
+"""The paper's one recorded drop of the prototype: 360 mm, grasped."""
+
+
+def _window_section(window: dict) -> H.Section:
+    """The simulated capture window (``leaffab window``; README "The drop model"), its spread over
+    the sensitivity cases, and the paper's recorded drop beside it."""
+
+    def mm(v):
+        return "none up to the search limit" if v is None else _mm(v)
+
+    def spread(key):
+        vals = [r[key] for r in window["sensitivity"] if r[key] is not None]
+        base = window[key]
+        if base is None or not vals:
+            return "—"
+        return f"{_mm(min(vals + [base]))} to {_mm(max(vals + [base]))}"
+
+    ht, he = window["h_trigger_m"], window["h_escape_m"]
+    inside = ht is not None and ht * 1000 <= PAPER_DROP_MM and (he is None or PAPER_DROP_MM < he * 1000)
+    rows = [["h_trigger (lowest height that triggers)", mm(ht), spread("h_trigger_m")],
+            ["h_escape (lowest above it that is not held)", mm(he), spread("h_escape_m")],
+            ["quasi-static threshold h* (predict)", _mm(window["h_star_m"]), "—"],
+            ["paper's recorded drop", f"{PAPER_DROP_MM:g} mm, grasped",
+             "inside the simulated window" if inside else "outside the simulated window"]]
+    body = H.table(["quantity", "simulated", "range over the sensitivity cases"], rows)
+    body += (f"<p>Leaf mass {window['leaf_mass_g']:.2f} g, restitution {window['restitution']:g}, crease loss factor "
+             f"{window['loss_factor']:.3g} ({H.esc(window['loss_factor_source'])}). The density and restitution "
+             "defaults are guesses (README, the drop model): the table below shows how far each moves the window.</p>")
+    body += H.table(["input", "change", "h_trigger", "h_escape"],
+                    [[r["input"], r["change"], mm(r["h_trigger_m"]), mm(r["h_escape_m"])] for r in window["sensitivity"]])
+    body += H.table(["height", "outcome"], [[_mm(r["height_m"]), r["outcome"]] for r in window["sweep"]])
+    return H.Section("window", "Capture window (drop simulation)", body)
 
 
 def _tuning_section(design, calibration) -> tuple[H.Section, list]:
@@ -235,7 +273,7 @@ def _provenance_section(design, calibration, calibration_result, drops_path, ver
 
 
 def make_report(design: Design, *, calibration=None, calibration_result=None, drops=(), drops_path=None,
-                fabrication=None, progress=lambda msg: None) -> ReportResult:
+                fabrication=None, progress=lambda msg: None, window: dict | None = None) -> ReportResult:
     """Build the report for ``design``.
 
     Parameters
@@ -251,6 +289,9 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
     fabrication
         A :class:`~leaffab.fabrication.cutset.Fabrication` for the layer previews and assembly; built
         here when None.
+    window
+        The ``leaffab window --json`` document, or None to leave the capture window out (it takes
+        seconds; ``report --window`` asks for it, ``build`` does not).
 
     A design that is not bistable has no threshold: the report says so and leaves out the
     threshold, E_Gap and tuning sections.
@@ -288,10 +329,13 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
     section, data["landscape"] = _landscape_section(design, used)
     sections.append(section)
     if pred is not None:
-        section, egap = _threshold_section(design, pred, calibration, drops, progress)
+        section, egap = _threshold_section(design, pred, calibration, drops, progress, window)
         sections.append(section)
         if egap is not None:
             data["egap"] = egap
+        if window is not None:
+            sections.append(_window_section(window))
+            data["window"] = window
         if design.pet.creases and design.pet.cut_length_mm > 0:
             progress("report: tuning")
             section, data["tuning"] = _tuning_section(design, calibration)

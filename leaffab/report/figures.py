@@ -10,9 +10,11 @@ from leaffab.plots.output import figure_bytes, new_figure
 _MARKERS = {"no_trigger": ("x", "no trigger"), "grasp": ("o", "grasp"), "trigger_no_hold": ("^", "triggered, not held")}
 
 
-def egap_figure(m, *, design_rest_deg: float | None, design_threshold_m: float | None, drops=()) -> bytes:
-    """E_Gap over drop height and PET rest angle, the E_Gap = 0 line, the design's own point, and
-    drop-test results as the paper's cross / circle / triangle markers (SVG bytes)."""
+def egap_figure(m, *, design_rest_deg: float | None, design_threshold_m: float | None, drops=(),
+                window_m: tuple[float | None, float | None] | None = None) -> bytes:
+    """E_Gap over drop height and PET rest angle, the E_Gap = 0 line, the design's own point,
+    drop-test results as the paper's cross / circle / triangle markers, and (when given) both ends
+    of the simulated capture window at the design's rest angle (SVG bytes)."""
     fig = new_figure((6.6, 4.6))
     ax = fig.subplots()
     H, R = np.meshgrid(m.height_m * 1000.0, m.rest_angle_deg)
@@ -23,6 +25,15 @@ def egap_figure(m, *, design_rest_deg: float | None, design_threshold_m: float |
     ax.plot(m.threshold_height_m * 1000.0, m.rest_angle_deg, "k--", lw=1.4, label="E_Gap = 0 (trigger line)")
     if design_rest_deg is not None and design_threshold_m is not None:
         ax.plot([design_threshold_m * 1000.0], [design_rest_deg], "k*", ms=12, label="this design")
+    if window_m is not None and design_rest_deg is not None:
+        for h, style, label in ((window_m[0], "C2", "simulated h_trigger"), (window_m[1], "C1", "simulated h_escape")):
+            if h is not None:
+                ax.plot([h * 1000.0], [design_rest_deg], marker="D", color=style, ms=8, ls="none", label=label,
+                        zorder=4)
+        if window_m[0] is not None:
+            top = window_m[1] if window_m[1] is not None else float(m.height_m.max())
+            ax.plot([window_m[0] * 1000.0, top * 1000.0], [design_rest_deg] * 2, color="C2", lw=3, alpha=0.6,
+                    label="simulated capture window")
     for outcome, (marker, label) in _MARKERS.items():
         hs = [d.height_mm for d in drops if d.outcome == outcome]
         if hs and design_rest_deg is not None:
