@@ -252,3 +252,7 @@ def test_offset_drop_runs_and_small_offset_matches_centred(proto_model, prototyp
     far = drop_model(prototype, offset_mm=30.0)
     r = simulate_drop(far, 0.8)
     assert r.outcome in ("no_trigger", "grasp", "trigger_no_hold") and r.offset_mm == pytest.approx(30.0)
+    # -x points along a boundary crease (n = 5), +x along cell 1's axis: not mirror images
+    back = drop_model(prototype, offset_mm=-30.0)
+    assert back.tables.offset_m == pytest.approx(-0.03)
+    assert back.tables.open.floor(-0.3) != pytest.approx(far.tables.open.floor(-0.3), abs=1e-9)

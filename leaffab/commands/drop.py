@@ -15,7 +15,7 @@ def register(sub) -> None:
     p.add_argument("--height", type=float, required=True, metavar="M",
                    help="drop height (m), plate to the ball's bottom")
     p.add_argument("--offset-mm", type=float, default=0.0, metavar="X",
-                   help="horizontal distance of the ball's centre from O (mm), towards cell 1; see the README "
+                   help="signed horizontal distance of the ball's centre from O (mm), positive towards cell 1's axis; see the README "
                    "for what the model assumes off centre")
     p.add_argument("--ball-mass", type=float, metavar="G", help="ball mass (g); default: the design's [ball] mass_g")
     p.add_argument("--time-limit", type=float, default=2.0, metavar="S", help="simulated time limit (s, <= 10)")

@@ -256,7 +256,7 @@ def leaf_tables(pattern, springs, mass: MassModel, *, ball_radius_mm: float, off
             lines.append((face, segment_moments(flat_mm[a], flat_mm[b])))
     lo, hi = branch_limits(pattern.alpha_rad)
     radius_m = ball_radius_mm / 1000.0
-    offset_m = offset_mm / 1000.0
+    offset_m = offset_mm / 1000.0  # signed: towards cell 1 (+x) or away from it
     open_b = _branch("open", pattern, quad, springs, mass, np.linspace(lo + END_MARGIN_RAD, 0.0, points),
                      radius_m, offset_m, S, lines)
     closed_b = _branch("closed", pattern, quad, springs, mass, np.linspace(0.0, hi - END_MARGIN_RAD, points),

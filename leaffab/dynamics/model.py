@@ -70,7 +70,7 @@ def drop_model(design, calibration=None, *, ball_mass_g: float | None = None, lo
     springs = springs_for(used, pattern)
     kw = {} if points is None else {"points": points}
     tables = leaf_tables(pattern, springs, mass_model(design, density_scale=density_scale),
-                         ball_radius_mm=design.ball.radius_mm, offset_mm=abs(offset_mm), **kw)
+                         ball_radius_mm=design.ball.radius_mm, offset_mm=offset_mm, **kw)
     if loss_factor is not None:
         eta, src = float(loss_factor), loss_source or "given"
     elif design.dynamics.loss_factor is not None:

@@ -393,7 +393,7 @@ def simulate_drop(model, height_m: float, *, t_max_s: float = DEFAULT_TIME_S, st
         "E_mech_J": arr[:, 7], "E_lost_J": arr[:, 8], "E_ball_J": arr[:, 4], "E_leaf_kinetic_J": arr[:, 5],
         "E_crease_J": arr[:, 6],
     }
-    return DropResult(outcome, float(height_m), math.copysign(tab.offset_m * 1000.0, 1.0), triggered, t_trigger,
+    return DropResult(outcome, float(height_m), tab.offset_m * 1000.0, triggered, t_trigger,
                       t_decided, run.impacts, note, series)
 
 
