@@ -174,9 +174,13 @@ def test_quasi_static_limit_trigger_height_tends_to_h_star(prototype):
     assert errs[2] < 0.01
 
 
-def test_halving_the_time_step_moves_both_ends_by_less_than_half_a_percent(proto_model):
-    a = capture_window(proto_model, max_step=1e-3)
-    b = capture_window(proto_model, max_step=5e-4)
+def test_halving_the_step_moves_both_ends_by_less_than_half_a_percent(proto_model, prototype):
+    """The integrator is adaptive (DOP853): its step is set by rtol, so "halving the step" halves
+    rtol (window default 1e-8); the tables' psi grid is halved at the same time (161 -> 321 points
+    per branch). A cap on the step (max_step) is also halved, from 1 ms to 0.5 ms."""
+    a = capture_window(proto_model, rtol=1e-8, max_step=1e-3)
+    fine = drop_model(prototype, points=321)
+    b = capture_window(fine, rtol=5e-9, max_step=5e-4)
     assert a.h_trigger_m is not None and a.h_escape_m is not None
     assert abs(b.h_trigger_m - a.h_trigger_m) / a.h_trigger_m < 0.005
     assert abs(b.h_escape_m - a.h_escape_m) / a.h_escape_m < 0.005
