@@ -260,3 +260,24 @@ def test_offset_drop_runs_and_small_offset_matches_centred(proto_model, prototyp
     back = drop_model(prototype, offset_mm=-30.0)
     assert back.tables.offset_m == pytest.approx(-0.03)
     assert back.tables.open.floor(-0.3) != pytest.approx(far.tables.open.floor(-0.3), abs=1e-9)
+
+
+@settings(max_examples=8, deadline=None)
+@given(n=st.integers(3, 8), L1=st.floats(30.0, 90.0), L2=st.floats(15.0, 40.0))
+def test_leaf_tables_hold_for_any_pattern(n, L1, L2):
+    """For any n and lengths: the tabulated mass is the areal density times the pattern's area
+    (shapely), the inertia is positive on both branches, and the open dome puts the ball on O."""
+    from leaffab.design import design_from_dict
+    from leaffab.energy.springs import springs_for
+
+    d = design_from_dict({"pattern": {"n_cell": n, "L1_mm": L1, "L2_mm": L2}})
+    p = pattern_for(d)
+    m = replace(mass_model(d), stiffener_kg_m=0.0)
+    tab = leaf_tables(p, springs_for(d, p), m, ball_radius_mm=20.0, points=41)
+    assert tab.mass_kg == pytest.approx(m.panel_kg_m2 * p.area_mm2 / 1e6, rel=1e-9)
+    for b in (tab.open, tab.closed):
+        for x in np.linspace(b.psi_lo, b.psi_hi, 7):
+            assert b.inertia(float(x)) > 0
+    x = 0.5 * tab.open.psi_lo
+    _, verts = world_pose(p, x)
+    assert tab.open.floor(x) == pytest.approx(verts[0, 2], abs=1e-6)

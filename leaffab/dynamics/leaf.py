@@ -123,8 +123,8 @@ def floors_m(verts_m: np.ndarray, faces: np.ndarray, radius_m: float, offset_m: 
              iterations: int = 48) -> np.ndarray:
     """Lowest height of the ball's bottom above the plate, for every pose in ``verts_m`` (N x V x 3):
     the ball's centre at ``(offset_m, 0, zc)`` must keep the distance R from every panel in ``faces``
-    (P x 4 vertex indices, convex). Bisection on zc, vectorised over poses and panels; exact up to
-    2^-48 of the bracket. For a centred ball the panels of one cell suffice (the others are its
+    (P x 4 vertex indices, convex). A downward scan then bisection on zc, vectorised over poses and
+    panels; exact up to 2^-48 of a quarter radius. For a centred ball the panels of one cell suffice (the others are its
     rotated copies about the axis). The outer panels are not contact surfaces in this model.
     """
     polys = verts_m[:, faces]  # N, P, 4, 3
@@ -148,8 +148,20 @@ def floors_m(verts_m: np.ndarray, faces: np.ndarray, radius_m: float, offset_m: 
         edge = np.linalg.norm(c[:, :, None] - near, axis=-1).min(axis=-1)
         return np.where(inside, np.abs(h), edge)
 
-    lo = verts_m[:, :, 2].min(axis=1) - radius_m
+    # The ball comes from above: scan down in quarter radii to the first blocked height, then
+    # bisect. (Below the leaf's surface the ball may be clear again, inside a steep dome or under
+    # the plate, so a bracket spanning the whole leaf would not be monotonic.)
     hi = verts_m[:, :, 2].max(axis=1) + radius_m + 1e-3
+    bottom = verts_m[:, :, 2].min(axis=1) - radius_m
+    step = radius_m / 4
+    lo = np.full(len(hi), np.nan)
+    z = hi.copy()
+    while np.isnan(lo).any() and (z > bottom).any():
+        blocked = ~np.all(dist(z) >= radius_m, axis=1) & np.isnan(lo)
+        lo[blocked] = z[blocked]
+        z = z - step
+    lo = np.where(np.isnan(lo), bottom, lo)
+    hi = np.minimum(hi, lo + step)
     for _ in range(iterations):
         mid = 0.5 * (lo + hi)
         ok = np.all(dist(mid) >= radius_m, axis=1)
@@ -188,8 +200,11 @@ def offset_floor_m(pattern, verts_m: np.ndarray, radius_m: float, offset_m: floa
         c = np.array([offset_m, 0.0, zc])
         return all(_point_polygon_distance(c, p) >= radius_m for p in polys)
 
-    lo = float(verts_m[:, 2].min())
     hi = float(verts_m[:, 2].max()) + radius_m + 1e-3
+    lo = hi
+    bottom = float(verts_m[:, 2].min()) - radius_m
+    while clear(lo) and lo > bottom:  # down in 0.1 mm steps to the first blocked height (from above)
+        lo -= 1e-4
     for _ in range(50):
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if clear(mid) else (mid, hi)
