@@ -84,31 +84,35 @@ def test_inertia_matches_sampled_panel_points_moved_by_finite_differences(protot
 
     tab = leaf_tables(p, springs_for(prototype, p), mass, ball_radius_mm=35.0)
     psi = math.radians(psi_deg)
-    h = 1e-6
+    b = tab.closed if psi > 0 else tab.open
+    assert b.inertia(psi) == pytest.approx(_sampled_inertia(p, mass.panel_kg_m2, psi), rel=2e-3)
+    # dI/dpsi (the spline's derivative, used in the equations of motion) against a central
+    # difference of the sampled inertia
+    d = 0.01
+    fd = (_sampled_inertia(p, mass.panel_kg_m2, psi + d) - _sampled_inertia(p, mass.panel_kg_m2, psi - d)) / (2 * d)
+    assert b.inertia.d1(psi) == pytest.approx(fd, rel=1e-2, abs=1e-3 * b.inertia(psi))
+
+
+def _sampled_inertia(p, sigma, psi, k=40, h=1e-6):
     ends = []
     for x in (psi - h, psi + h):
         _, v = world_pose(p, x)
         ends.append(v)
-    k = 40
     u, w = np.meshgrid((np.arange(k) + 0.5) / k, (np.arange(k) + 0.5) / k)
     total = 0.0
     for f in p.faces:
-        q0, q1, q2, q3 = (np.array(p.vertices_mm[i]) / 1000 for i in f)
+        q0, q1, _, q3 = (np.array(p.vertices_mm[i]) / 1000 for i in f)
         e1, e2 = q1 - q0, q3 - q0
         area = abs(e1[0] * e2[1] - e1[1] * e2[0])
         # bilinear map of the unit square onto the parallelogram panel: uniform area density
         vel = []
         for v in ends:
             a, b, c, d = (v[i] for i in f)
-            pts = (a[None, None] * ((1 - u) * (1 - w))[..., None] + b[None, None] * (u * (1 - w))[..., None]
-                   + c[None, None] * (u * w)[..., None] + d[None, None] * ((1 - u) * w)[..., None])
-            vel.append(pts)
+            vel.append(a * ((1 - u) * (1 - w))[..., None] + b * (u * (1 - w))[..., None]
+                       + c * (u * w)[..., None] + d * ((1 - u) * w)[..., None])
         dv = (vel[1] - vel[0]) / (2 * h)
-        total += mass.panel_kg_m2 * area * float((dv**2).sum(axis=-1).mean())
-    b = tab.closed if psi > 0 else tab.open
-    assert b.inertia(psi) == pytest.approx(total, rel=2e-3)
-    # and the spline's derivative against a central difference of the spline-free sum
-    assert b.inertia.d1(psi) == pytest.approx((b.inertia(psi + 1e-4) - b.inertia(psi - 1e-4)) / 2e-4, rel=1e-3)
+        total += sigma * area * float((dv**2).sum(axis=-1).mean())
+    return total
 
 
 @pytest.mark.parametrize("psi_deg", [-30.0, -3.0, 4.0, 25.0, 40.0])
@@ -281,3 +285,12 @@ def test_leaf_tables_hold_for_any_pattern(n, L1, L2):
     x = 0.5 * tab.open.psi_lo
     _, verts = world_pose(p, x)
     assert tab.open.floor(x) == pytest.approx(verts[0, 2], abs=1e-6)
+
+
+def test_tabulated_crease_energy_gives_the_landscapes_barrier(prototype, proto_model):
+    """E(0) - E(open minimum) from the drop model's splines equals predict's dE_g (landscape route)."""
+    tab = proto_model.tables
+    ls_psi = math.radians(predict(prototype).open_psi_deg)
+    barrier = tab.open.crease(0.0) - tab.open.crease(ls_psi)
+    assert barrier == pytest.approx(predict(prototype).delta_E_g_J, rel=1e-6)
+    assert tab.closed.crease(0.0) == pytest.approx(tab.open.crease(0.0), rel=1e-12)
