@@ -205,7 +205,7 @@ def test_build_at_kilometre_creases_is_refused_before_any_geometry(run_cli, tmp_
     d.write_text(design_text(**{"L1_mm = 70.0": "L1_mm = 1e6", "L2_mm = 30.0": "L2_mm = 1e6",
                                 "outer_length_mm = 70.0": "outer_length_mm = 1e6",
                                 'data = "../calibration/pet-crease-cyclic-100.csv"': f'data = "{CSV}"'}))
-    refused(run_cli, "build", d, "-o", tmp_path / "out", mentions="tooth_pitch_mm 2", folder=tmp_path)
+    refused(run_cli, "build", d, "-o", tmp_path / "out", mentions="more than the limit of", folder=tmp_path)
 
 
 @pytest.mark.parametrize("cut,gap,mentions", [("1e-9", "1e-9", "[pet] gap_mm: must be >= 0.001 mm"),
