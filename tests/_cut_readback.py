@@ -9,7 +9,7 @@ from shapely.geometry import LineString, Polygon
 def read_dxf(path):
     doc = ezdxf.readfile(path)
     msp = doc.modelspace()
-    polys = {name: [] for name in ("CUT", "FRAME", "ENGRAVE", "LINER")}
+    polys = {name: [] for name in ("REGISTRATION", "CUT", "FRAME", "ENGRAVE", "LINER")}
     lines, circles, texts = [], [], []
     for e in msp:
         layer = e.dxf.layer
@@ -31,4 +31,55 @@ def cut_folder(tmp_path_factory, design_path, *args):
 
     out = tmp_path_factory.mktemp("cut")
     assert main(["cut", str(design_path), "-o", str(out), *args]) == 0
+    return out
+
+
+def dxf_in_file_order(path):
+    """Every entity of a DXF as (layer, geometry) in file order: closed LWPOLYLINEs as Polygons (the
+    area they enclose), LINEs as LineStrings, CIRCLEs as discs, TEXT as its insert point."""
+    from shapely.geometry import Point
+
+    out = []
+    for e in ezdxf.readfile(path).modelspace():
+        kind = e.dxftype()
+        if kind == "LWPOLYLINE":
+            g = Polygon([(x, y) for x, y, *_ in e.get_points("xy")])
+        elif kind == "LINE":
+            g = LineString([tuple(e.dxf.start)[:2], tuple(e.dxf.end)[:2]])
+        elif kind == "CIRCLE":
+            g = Point(tuple(e.dxf.center)[:2]).buffer(e.dxf.radius)
+        elif kind == "TEXT":
+            g = Point(tuple(e.dxf.insert)[:2])
+        else:
+            raise AssertionError(f"{path}: unexpected {kind}")
+        out.append((e.dxf.layer, g))
+    return out
+
+
+def svg_in_file_order(path):
+    """The same for an SVG, read with ElementTree (document order; y down, which leaves containment
+    unchanged)."""
+    import xml.etree.ElementTree as ET
+
+    from shapely.geometry import Point
+
+    svg = "{http://www.w3.org/2000/svg}"
+    ink = "{http://www.inkscape.org/namespaces/inkscape}"
+    out = []
+    for g in ET.parse(path).getroot().iter(f"{svg}g"):
+        layer = g.get(f"{ink}label")
+        for el in g:
+            tag = el.tag.removeprefix(svg)
+            if tag == "polygon":
+                nums = [float(v) for v in el.get("points").replace(",", " ").split()]
+                geom = Polygon(list(zip(nums[::2], nums[1::2])))
+            elif tag == "line":
+                geom = LineString([(float(el.get("x1")), float(el.get("y1"))), (float(el.get("x2")), float(el.get("y2")))])
+            elif tag == "circle":
+                geom = Point(float(el.get("cx")), float(el.get("cy"))).buffer(float(el.get("r")))
+            elif tag == "text":
+                geom = Point(float(el.get("x")), float(el.get("y")))
+            else:
+                raise AssertionError(f"{path}: unexpected <{tag}>")
+            out.append((layer, geom))
     return out

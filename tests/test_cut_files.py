@@ -64,7 +64,7 @@ def test_dxf_files_audit_clean_r2010_in_mm(dxf):
         assert not auditor.has_errors, (name, [str(e) for e in auditor.errors])
         assert doc.dxfversion == "AC1024"
         assert doc.header["$INSUNITS"] == 4 and doc.header["$MEASUREMENT"] == 1
-        wanted = {"CUT", "FRAME", "ENGRAVE"} | ({"LINER"} if name == "adta" else set())
+        wanted = {"REGISTRATION", "CUT", "FRAME", "ENGRAVE"} | ({"LINER"} if name == "adta" else set())
         assert wanted <= {layer.dxf.name for layer in doc.layers}
         for e in doc.modelspace():
             assert e.dxf.hasattr("true_color"), (name, e.dxftype())
@@ -195,13 +195,26 @@ def test_each_pet_strip_lies_only_on_the_two_top_paper_panels_beside_its_crease(
 
 def test_registration_holes_are_identical_on_every_layer_and_outside_the_part(dxf, pattern):
     outline = union_all(pattern.panel_polygons())
-    holes = {name: sorted((round(c[0], 6), round(c[1], 6), round(r, 6)) for layer, c, r in d[3] if layer == "FRAME")
+    holes = {name: sorted((round(c[0], 6), round(c[1], 6), round(r, 6)) for layer, c, r in d[3]
+                          if layer == "REGISTRATION")
              for name, d in dxf.items()}
     first = holes["paper_bottom"]
     assert len(first) >= 3
     assert all(h == first for h in holes.values())
     for x, y, r in first:
         assert outline.distance(LineString([(x, y), (x, y)]).centroid) > r
+
+
+def test_registration_holes_have_their_own_layer_sized_pin_plus_clearance_after_the_kerf(dxf, manifest, design):
+    fab = design.fabrication
+    # a hole is cut inside its path: the path radius is the hole radius less half the kerf
+    want = (fab.pin_diameter_mm + fab.pin_clearance_mm) / 2 - manifest["kerf_mm"] / 2
+    for name, (_doc, polys, _lines, circles, _texts) in dxf.items():
+        pins = [r for layer, _c, r in circles if layer == "REGISTRATION"]
+        assert len(pins) == 3 and all(r == pytest.approx(want, abs=1e-9) for r in pins), name
+        assert [layer for layer, *_ in circles if layer != "REGISTRATION"] == [], name
+        # the frame outline is alone on FRAME, so switching FRAME off never touches the pins
+        assert len(polys["FRAME"]) == 1 and polys["REGISTRATION"] == [], name
 
 
 def test_label_and_scale_square_are_engraved(dxf, design):
@@ -275,7 +288,8 @@ def test_svg_files_are_sized_in_mm_with_one_inkscape_layer_per_dxf_layer(out, dx
         groups = {g.get(f"{INK}label"): g for g in root.iter(f"{SVG}g") if g.get(f"{INK}groupmode") == "layer"}
         doc = dxf[name][0]
         assert set(groups) == {layer.dxf.name for layer in doc.layers} - {"0", "Defpoints"}
-        colors = {"CUT": "#ff0000", "FRAME": "#0000ff", "ENGRAVE": "#000000", "LINER": "#00ff00"}
+        colors = {"CUT": "#ff0000", "FRAME": "#0000ff", "ENGRAVE": "#000000", "LINER": "#00ff00",
+                  "REGISTRATION": "#ff00ff"}
         for label, g in groups.items():
             assert g.get("stroke") == colors[label] and g.get("stroke-width") == "0.025"
         assert len(groups["CUT"].findall(f"{SVG}polygon")) == len(dxf[name][1]["CUT"])

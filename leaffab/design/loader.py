@@ -241,7 +241,8 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
     fab = simple("fabrication")
     comb = CombSpec(**simple("fabrication.comb"))
     fabrication = FabricationSpec(fab["kerf_mm"], fab["sheet_mm"], fab["fold_margin_deg"], comb,
-                                  adhesive_inset_mm=fab["adhesive_inset_mm"])
+                                  adhesive_inset_mm=fab["adhesive_inset_mm"], pin_diameter_mm=fab["pin_diameter_mm"],
+                                  pin_clearance_mm=fab["pin_clearance_mm"])
 
     s = SECTIONS_BY_NAME["layers"]
     raw_layers = data.get("layers")
@@ -331,7 +332,8 @@ def dump_design(design: Design) -> str:
     emit("[ball]", {"mass_g": design.ball.mass_g, "radius_mm": design.ball.radius_mm})
     f = design.fabrication
     emit("[fabrication]", {"kerf_mm": f.kerf_mm, "sheet_mm": list(f.sheet_mm), "fold_margin_deg": f.fold_margin_deg,
-                           "adhesive_inset_mm": f.adhesive_inset_mm})
+                           "adhesive_inset_mm": f.adhesive_inset_mm, "pin_diameter_mm": f.pin_diameter_mm,
+                           "pin_clearance_mm": f.pin_clearance_mm})
     emit("[fabrication.comb]", {"tooth_pitch_mm": f.comb.tooth_pitch_mm, "tooth_depth_mm": f.comb.tooth_depth_mm,
                                 "side_clearance_mm": f.comb.side_clearance_mm})
     for layer in design.layers:

@@ -79,6 +79,8 @@ class FabricationSpec:
     fold_margin_deg: float
     comb: CombSpec
     adhesive_inset_mm: float = 0.5
+    pin_diameter_mm: float = 3.0
+    pin_clearance_mm: float = 0.1
 
 
 @dataclass(frozen=True)

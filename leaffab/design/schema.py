@@ -217,6 +217,11 @@ SECTIONS: tuple[Section, ...] = (
                 "distance adhesive keeps from the paper's free edges and from each crease band",
                 minimum=0.0,
             ),
+            Key("pin_diameter_mm", "float", 3.0, "mm", "diameter of the registration pins of the pin jig",
+                minimum=0.0, minimum_exclusive=True),
+            Key("pin_clearance_mm", "float", 0.1, "mm",
+                "registration hole diameter less pin diameter: a sheet slides onto the pins and shifts at most "
+                "half of it, well inside the comb's side clearance", minimum=0.0),
         ),
     ),
     Section(

@@ -178,7 +178,8 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
                          key=lambda p: abs(p.layer.index - lc.layer.index))
             check_bond(strips, frames, bonded.layer.name, bonded.pieces, design.pet)
 
-    marks = marks_for(outline.bounds, max((_label(design, s, kerf) for s in stack), key=len))
+    marks = marks_for(outline.bounds, max((_label(design, s, kerf) for s in stack), key=len),
+                      hole_diameter_mm=fab.pin_diameter_mm + fab.pin_clearance_mm)
     check_sheet(marks, fab.sheet_mm)
 
     h = kerf / 2

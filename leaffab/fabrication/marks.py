@@ -1,7 +1,7 @@
 """Marks shared by every layer: the sheet frame, three registration holes outside the part, a
 10 mm scale square and the layer label. The same frame and holes on every layer make the layers
-register on pins; three holes at three corners (not four) make a sheet that is flipped or turned
-fail to fit."""
+register on the pins of the pin jig; three holes at three corners (not four) make a sheet that is
+flipped or turned fail to fit. A hole is ``[fabrication].pin_diameter_mm + pin_clearance_mm`` wide."""
 
 from __future__ import annotations
 
@@ -10,9 +10,9 @@ from dataclasses import dataclass
 from leaffab.errors import LeaffabError
 
 MARGIN_MM = 15.0
+"""Frame margin around the part; widened for large pins so a hole keeps one diameter of material
+on each side."""
 LABEL_BAND_MM = 30.0
-HOLE_RADIUS_MM = 1.5
-"""Registration holes for 3 mm pins."""
 SCALE_MM = 10.0
 TEXT_HEIGHT_MM = 3.5
 _CHAR_WIDTH = 0.62
@@ -35,20 +35,23 @@ class Marks:
         return (x1 - x0, y1 - y0)
 
 
-def marks_for(part_bounds, longest_label: str) -> Marks:
-    """Marks around the part's bounding box, wide enough for the longest layer label."""
+def marks_for(part_bounds, longest_label: str, *, hole_diameter_mm: float = 3.1) -> Marks:
+    """Marks around the part's bounding box, wide enough for the longest layer label, with
+    registration holes ``hole_diameter_mm`` wide."""
     x0, y0, x1, y1 = part_bounds
+    margin = max(MARGIN_MM, 3 * hole_diameter_mm)
+    band = max(LABEL_BAND_MM, margin)
     label_w = _CHAR_WIDTH * TEXT_HEIGHT_MM * len(longest_label)
-    right = max(x1 + MARGIN_MM, x0 + label_w + 2 * SCALE_MM + MARGIN_MM)
-    frame = (x0 - MARGIN_MM, y0 - LABEL_BAND_MM, right, y1 + MARGIN_MM)
-    h = MARGIN_MM / 2
-    holes = ((x0 - h, y1 + h), (right - h, y1 + h), (x0 - h, y0 - LABEL_BAND_MM + h))
+    right = max(x1 + margin, x0 + label_w + 2 * SCALE_MM + margin)
+    frame = (x0 - margin, y0 - band, right, y1 + margin)
+    h = margin / 2
+    holes = ((x0 - h, y1 + h), (right - h, y1 + h), (x0 - h, y0 - band + h))
     return Marks(
         frame_mm=frame,
         holes=holes,
-        hole_radius_mm=HOLE_RADIUS_MM,
-        scale_origin=(right - MARGIN_MM - SCALE_MM, y0 - LABEL_BAND_MM + h - SCALE_MM / 2),
-        label_insert=(x0 + 2.0, y0 - LABEL_BAND_MM + h - TEXT_HEIGHT_MM / 2),
+        hole_radius_mm=hole_diameter_mm / 2,
+        scale_origin=(right - margin - SCALE_MM, y0 - band + h - SCALE_MM / 2),
+        label_insert=(x0 + 2.0, y0 - band + h - TEXT_HEIGHT_MM / 2),
     )
 
 
