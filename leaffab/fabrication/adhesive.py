@@ -22,7 +22,7 @@ def _crease_bands(frames, half_widths: dict[int, float], extra_mm: float, extend
 
 
 def adhesive_pieces(layer_name: str, faces: list[Polygon], outline: Polygon, frames, half_widths: dict[int, float],
-                    *, inset_mm: float, extend: dict[int, tuple[float, float]]) -> tuple[Polygon, ...]:
+                    *, inset_mm: float, extend: dict[int, tuple[float, float]], names=None) -> tuple[Polygon, ...]:
     """Each panel less the crease bands widened by ``inset_mm`` and less an ``inset_mm`` rim at the
     leaf's free edges. A band is carried past a free end as far as the paper's crease cut is
     (``extend``: crease -> (before start, after end)): where the free edge meets the crease at an
@@ -33,12 +33,13 @@ def adhesive_pieces(layer_name: str, faces: list[Polygon], outline: Polygon, fra
     inner = outline.buffer(-inset_mm, join_style="mitre") if inset_mm > 0 else outline
     out = []
     for i, face in enumerate(faces):
+        name = names[i] if names is not None else f"panel {i + 1}"
         piece = face.intersection(inner).difference(bands)
         parts = sorted((p for p in getattr(piece, "geoms", [piece]) if p.area > 0), key=lambda p: -p.area)
         if not parts:
-            raise LeaffabError(f"layer {layer_name}: panel {i + 1} has no room for adhesive outside the crease bands")
+            raise LeaffabError(f"layer {layer_name}: {name} has no room for adhesive outside the crease bands")
         if sum(p.area for p in parts[1:]) > 0.01 * parts[0].area:
-            raise LeaffabError(f"layer {layer_name}: the crease bands split the adhesive of panel {i + 1} in parts")
+            raise LeaffabError(f"layer {layer_name}: the crease bands split the adhesive of {name} in parts")
         out.append(parts[0])
     return tuple(out)
 

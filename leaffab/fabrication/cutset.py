@@ -29,6 +29,7 @@ from leaffab.fabrication.kerf import (
 )
 from leaffab.fabrication.marks import check_sheet, marks_for
 from leaffab.fabrication.motion import fold_ranges
+from leaffab.fabrication.names import crease_between, panel_label
 from leaffab.fabrication.panels import panel_pieces
 from leaffab.fabrication.stack import layer_stack
 from leaffab.fabrication.stiffener import check_bond, pet_strips
@@ -149,6 +150,7 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
               for f in frames}
     strips = pet_strips(frames, springs.perforations, design.pet, outline)
     liners = liner_layers(stack)
+    panel_names = tuple(panel_label(pattern, i) for i in range(len(faces)))
     nominal = []
     for s in stack:
         if s.role == "panel":
@@ -156,14 +158,14 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
                                depth_mm=comb.tooth_depth_mm, side_clearance_mm=comb.side_clearance_mm,
                                extend_start_mm=extend[f.crease][0], extend_end_mm=extend[f.crease][1])
                     for f in frames]
-            pieces = panel_pieces(s.name, outline, faces, cuts)
-            nominal.append(LayerCut(s, pieces, tuple(f"panel {i + 1}" for i in range(len(pieces)))))
+            pieces = panel_pieces(s.name, outline, faces, cuts, names=panel_names)
+            nominal.append(LayerCut(s, pieces, panel_names))
         elif s.role == "adhesive":
             pieces = adhesive_pieces(s.name, faces, outline, frames, half_widths, inset_mm=fab.adhesive_inset_mm,
-                                     extend=extend)
+                                     extend=extend, names=panel_names)
             liner = (liner_strips(frames, half_widths, outline, extra_mm=fab.adhesive_inset_mm / 2, extend=extend)
                      if s.name in liners else ())
-            nominal.append(LayerCut(s, pieces, tuple(f"adhesive of panel {i + 1}" for i in range(len(pieces))),
+            nominal.append(LayerCut(s, pieces, tuple(f"adhesive of {nm}" for nm in panel_names),
                                     liner=liner))
         elif s.role == "hinge":
             nominal.append(LayerCut(s, hinge_pieces(outline), ("hinge",)))
@@ -176,7 +178,7 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
         if lc.layer.role == "stiffener":
             bonded = min((p for p in nominal if p.layer.role == "panel"),
                          key=lambda p: abs(p.layer.index - lc.layer.index))
-            check_bond(strips, frames, bonded.layer.name, bonded.pieces, design.pet)
+            check_bond(strips, frames, bonded.layer.name, bonded.pieces, design.pet, names=bonded.names)
 
     marks = marks_for(outline.bounds, max((_label(design, s, kerf) for s in stack), key=len),
                       hole_diameter_mm=fab.pin_diameter_mm + fab.pin_clearance_mm)
@@ -188,7 +190,9 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
     compensated = []
     for lc in nominal:
         pieces = tuple(offset_polygon(p, h) for p in lc.pieces)
-        check_pieces(kerf, lc.layer.name, lc.names, lc.pieces, pieces)
+        per_panel = lc.layer.role in ("panel", "adhesive")
+        check_pieces(kerf, lc.layer.name, lc.names, lc.pieces, pieces,
+                     between=(lambda i, j: crease_between(frames, i, j)) if per_panel else None)
         compensated.append(LayerCut(lc.layer, pieces, lc.names, tuple(shorten_line(ln, h) for ln in lc.lines),
                                     tuple(offset_polygon(p, h) for p in lc.liner)))
     return Fabrication(design, pattern, frames, stack, ranges, gaps, half_widths, layouts, strips, marks, kerf,

@@ -79,16 +79,34 @@ def check_features(kerf_mm: float, *, comb, gaps, pet=None, has_cuts: bool = Fal
             )
 
 
-def check_pieces(kerf_mm: float, layer_name: str, names, nominal, compensated) -> None:
-    """After compensation the pieces of a layer must stay apart, and opening each nominal piece by
-    the kerf must not split it (a neck or bridge narrower than the kerf)."""
+TOLERANCE_MM = 1e-5
+"""A gap counts as equal to the kerf within 10 nm: the nominal geometry sits on a 1 nm grid, which
+moves each side of a gap by up to 0.7 nm."""
+
+
+def check_pieces(kerf_mm: float, layer_name: str, names, nominal, compensated, *, between=None) -> None:
+    """The pieces of a layer must be at least the kerf apart (a gap equal to the kerf is allowed:
+    the laser burns exactly that gap and the compensated outlines meet), and opening each nominal
+    piece by the kerf must not split it (a neck or bridge narrower than the kerf).
+
+    ``between(i, j)`` may name what separates pieces i and j (the crease label, as the manifest
+    spells it); otherwise the two pieces' names are used.
+    """
     if not compensated:
         return
-    tree = STRtree(list(compensated))
-    for i, j in zip(*tree.query(list(compensated), predicate="intersects")):
+    tree = STRtree(list(nominal))
+    for i, j in zip(*tree.query(list(nominal), predicate="dwithin", distance=max(kerf_mm - TOLERANCE_MM, 0.0))):
         if i < j:
             d = nominal[i].distance(nominal[j])
-            raise _fail(kerf_mm, f"on layer {layer_name} the gap between {names[i]} and {names[j]} ({d:.3f} mm)")
+            if d >= kerf_mm - TOLERANCE_MM and d > 0:
+                continue
+            what = between(int(i), int(j)) if between is not None else None
+            where = (f"the gap of crease {what} on layer {layer_name}" if what
+                     else f"on layer {layer_name} the gap between {names[i]} and {names[j]}")
+            if d == 0:
+                raise LeaffabError(f"[fabrication] layer {layer_name}: {names[i]} and {names[j]} touch or overlap, "
+                                   "so they would be cut as one piece")
+            raise _fail(kerf_mm, f"{where} ({d:.3f} mm)")
     if kerf_mm <= 0:
         return
     h = kerf_mm / 2

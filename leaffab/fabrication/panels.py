@@ -9,7 +9,8 @@ from shapely.geometry import Polygon
 from leaffab.errors import LeaffabError
 
 
-def panel_pieces(layer_name: str, outline: Polygon, faces: list[Polygon], cuts: list[Polygon]) -> tuple[Polygon, ...]:
+def panel_pieces(layer_name: str, outline: Polygon, faces: list[Polygon], cuts: list[Polygon], *,
+                 names=None) -> tuple[Polygon, ...]:
     """The leaf outline less every crease cut of this layer, as one piece per panel (face order).
 
     Raises :class:`LeaffabError` if the cuts do not leave exactly one piece per panel (a gap so wide
@@ -22,10 +23,11 @@ def panel_pieces(layer_name: str, outline: Polygon, faces: list[Polygon], cuts: 
         areas = [p.intersection(f).area for f in faces]
         owner.setdefault(max(range(len(faces)), key=areas.__getitem__), []).append(p)
     if len(parts) != len(faces) or len(owner) != len(faces):
-        missing = [i + 1 for i in range(len(faces)) if i not in owner]
-        extra = [i + 1 for i, ps in owner.items() if len(ps) > 1]
-        detail = (f"panel(s) {missing} vanish" if missing else "") + (
-            f"{'; ' if missing else ''}panel(s) {extra} break into fragments" if extra else "")
+        names = names or [f"panel {i + 1}" for i in range(len(faces))]
+        missing = ", ".join(names[i] for i in range(len(faces)) if i not in owner)
+        extra = ", ".join(names[i] for i, ps in sorted(owner.items()) if len(ps) > 1)
+        detail = (f"{missing} vanish" if missing else "") + (
+            f"{'; ' if missing else ''}{extra} break into fragments" if extra else "")
         raise LeaffabError(
             f"layer {layer_name}: the crease cuts leave {len(parts)} pieces instead of {len(faces)} ({detail}); "
             "the comb gaps or teeth are too large for the panels"

@@ -65,7 +65,7 @@ def _check_apart(strips, pet) -> None:
             )
 
 
-def check_bond(strips, frames, layer_name: str, pieces, pet, *, area_tol_mm2: float = 1e-6) -> None:
+def check_bond(strips, frames, layer_name: str, pieces, pet, *, area_tol_mm2: float = 1e-6, names=None) -> None:
     """A strip bonds to the panel layer it lies on (``pieces``, one per panel, face order), so it
     may cover only the two panels beside its own crease. Keeping ``clearance_mm`` from another
     crease's line is not enough where that crease's comb teeth reach past the line: a strip over
@@ -81,6 +81,6 @@ def check_bond(strips, frames, layer_name: str, pieces, pet, *, area_tol_mm2: fl
             across = f" across crease {other.label}" if other is not None else ""
             raise LeaffabError(
                 f"[pet] strip_width_mm {pet.strip_width_mm:g}: the PET strip on {st.frame.label} lies over "
-                f"panel {k + 1} of layer {layer_name}{across} (its comb teeth reach past the crease line), so "
+                f"{names[k] if names is not None else f'panel {k + 1}'} of layer {layer_name}{across} (its comb teeth reach past the crease line), so "
                 "bonding it would lock that crease; use narrower strips"
             )

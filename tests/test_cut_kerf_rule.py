@@ -1,0 +1,45 @@
+"""The kerf rule as the README states it: a gap or clearance may equal the kerf (the laser then
+burns exactly that gap), narrower is an error; errors name features as the output files do."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+from shapely import STRtree
+
+from _cut_readback import cut_folder, read_dxf
+from leaffab.resources import template_path
+from test_fabrication_rules import _cut_error, _design
+
+
+def test_a_kerf_equal_to_the_side_clearance_cuts_and_pieces_only_meet(tmp_path_factory):
+    # default side_clearance_mm 0.2: the narrowest gap on the outside-of-fold layers is exactly 0.2 mm
+    out = cut_folder(tmp_path_factory, template_path("paper-prototype"), "--kerf", "0.2")
+    for layer in ("paper_bottom", "paper_top"):
+        pieces = read_dxf(out / f"{layer}.dxf")[1]["CUT"]
+        assert len(pieces) == 20
+        tree = STRtree(pieces)
+        pairs = [(i, j) for i, j in zip(*tree.query(pieces, predicate="intersects")) if i < j]
+        assert pairs  # the compensated outlines of the 0.2 mm gaps meet ...
+        # ... and overlap at most where two mitred corner tips (reaching kerf/2 * sqrt(2) diagonally) face each
+        # other across the gap: specks, not a shared edge
+        assert max(pieces[i].intersection(pieces[j]).area for i, j in pairs) < 1e-4
+        nominal = [p.buffer(-0.1, join_style="mitre") for p in pieces]
+        assert min(nominal[i].distance(nominal[j]) for i, j in pairs) == pytest.approx(0.2, abs=1e-5)
+
+
+def test_a_kerf_just_above_the_side_clearance_is_refused_naming_the_key(tmp_path, capsys):
+    err = _cut_error(tmp_path, capsys, _design(), "--kerf", "0.2001")
+    assert "kerf_mm 0.2001" in err and "[fabrication.comb].side_clearance_mm 0.2" in err
+
+
+def test_errors_name_panels_by_their_corner_vertices_not_by_an_index(tmp_path, capsys):
+    err = _cut_error(tmp_path, capsys, _design(**{"fabrication.adhesive_inset_mm": 20.0}))
+    assert "layer vhb: panel O-A1-D1-B1 has no room" in err
+    assert not re.search(r"panel \d", err)
+
+
+def test_a_pet_strip_over_a_third_panel_names_that_panel_and_the_crease(tmp_path, capsys):
+    err = _cut_error(tmp_path, capsys, _design(**{"pet.strip_width_mm": 14.0}))
+    assert "PET strip on boundary O-B1 lies over panel O-B5-F1-A1 of layer paper_top across crease main_inner O-A1" in err
