@@ -20,6 +20,7 @@ from leaffab.fabrication.comb import (
 from leaffab.fabrication.frames import crease_frames
 from leaffab.fabrication.gaps import layer_gap
 from leaffab.fabrication.hinge import hinge_pieces
+from leaffab.fabrication.hygiene import MIN_EDGE_MM, clean_polygon
 from leaffab.fabrication.kerf import (
     check_features,
     check_pieces,
@@ -185,16 +186,21 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
     check_sheet(marks, fab.sheet_mm)
 
     h = kerf / 2
-    nominal = [LayerCut(lc.layer, tuple(snap(p) for p in lc.pieces), lc.names, lc.lines,
-                        tuple(snap(p) for p in lc.liner)) for lc in nominal]
+    barb = max(kerf, MIN_EDGE_MM)
+
+    def tidy(p):
+        return snap(clean_polygon(snap(p), barb_mm=barb))
+
+    nominal = [LayerCut(lc.layer, tuple(tidy(p) for p in lc.pieces), lc.names, lc.lines,
+                        tuple(tidy(p) for p in lc.liner)) for lc in nominal]
     compensated = []
     for lc in nominal:
-        pieces = tuple(offset_polygon(p, h) for p in lc.pieces)
+        pieces = tuple(clean_polygon(offset_polygon(p, h), barb_mm=0.0) for p in lc.pieces)
         per_panel = lc.layer.role in ("panel", "adhesive")
         check_pieces(kerf, lc.layer.name, lc.names, lc.pieces, pieces,
                      between=(lambda i, j: crease_between(frames, i, j)) if per_panel else None)
         compensated.append(LayerCut(lc.layer, pieces, lc.names, tuple(shorten_line(ln, h) for ln in lc.lines),
-                                    tuple(offset_polygon(p, h) for p in lc.liner)))
+                                    tuple(clean_polygon(offset_polygon(p, h), barb_mm=0.0) for p in lc.liner)))
     return Fabrication(design, pattern, frames, stack, ranges, gaps, half_widths, layouts, strips, marks, kerf,
                        tuple(nominal), tuple(compensated))
 

@@ -1,0 +1,71 @@
+"""Geometry hygiene before kerf compensation and writing (issue 10, "Laser-shop habits"):
+collinear vertices merged, no barb narrower than the kerf.
+
+Boolean unions of the crease bands leave two kinds of litter. Straight edges keep the vertices
+where other bands once touched them (hundreds per paper layer, with edges of 1 um), which a cutter
+slows down for; shapely's Douglas-Peucker ``simplify`` with a 10 nm tolerance drops exactly those
+(every vertex it removes is within 10 nm of the edge that replaces it). And where a band's flat end
+meets another band's side at an angle, a tiny corner is left standing, a barb such as the one at the
+inner panel corners next to A (0.11 mm long, 0.09 mm wide in the prototype's top paper). A laser
+spot one kerf wide cannot cut a sliver narrower than itself, so a barb whose width is below the
+kerf is folded back onto the corner where its two neighbouring edges meet.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+MIN_EDGE_MM = 0.01
+"""No written edge is shorter than this; it is also the smallest barb width folded back when the
+kerf is smaller (or zero)."""
+COLLINEAR_MM = 1e-5
+"""A vertex within this distance of the chord of its neighbours is on a straight edge."""
+
+
+def _barbs(pts: np.ndarray, width_mm: float):
+    """Indices i of edges (i, i+1) to fold, and the meeting points X of their neighbours' lines."""
+    p, a, b, q = np.roll(pts, 1, 0), pts, np.roll(pts, -1, 0), np.roll(pts, -2, 0)
+    d, e = a - p, q - b
+    den = d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0]
+    ok = np.abs(den) > 1e-12 * np.hypot(*d.T) * np.hypot(*e.T)
+    t = np.where(ok, ((b - p)[:, 0] * e[:, 1] - (b - p)[:, 1] * e[:, 0]) / np.where(ok, den, 1.0), 0.0)
+    x = p + t[:, None] * d
+    ab, xa, xb = np.hypot(*(b - a).T), np.hypot(*(x - a).T), np.hypot(*(x - b).T)
+    area2 = np.abs((b - a)[:, 0] * (x - a)[:, 1] - (b - a)[:, 1] * (x - a)[:, 0])
+    longest = np.maximum(np.maximum(ab, xa), xb)
+    narrow = ok & (longest > 0) & (area2 < width_mm * np.where(longest > 0, longest, 1.0))
+    # X must keep both neighbours pointing the way they did, and longer than the barb's sides
+    keep = (np.einsum("ij,ij->i", x - p, d) > 0) & (np.einsum("ij,ij->i", q - x, e) > 0)
+    keep &= (np.hypot(*(x - p).T) >= xa) & (np.hypot(*(q - x).T) >= xb)
+    idx = np.flatnonzero(narrow & keep)
+    return idx, x
+
+
+def _fold_barbs(ring: np.ndarray, width_mm: float) -> np.ndarray:
+    """Fold back every edge (a, b) whose triangle with the meeting point X of its neighbouring
+    edges' lines is narrower than ``width_mm`` (twice its area over its longest side): a and b
+    become X. One barb at a time, since folding one changes its neighbours' candidates."""
+    pts = np.asarray(ring, float)
+    while len(pts) > 4:
+        idx, x = _barbs(pts, width_mm)
+        if not len(idx):
+            break
+        i = int(idx[0])
+        pts = pts.copy()
+        pts[i] = x[i]
+        pts = np.delete(pts, (i + 1) % len(pts), axis=0)
+    return pts
+
+
+def clean_polygon(poly: Polygon, *, barb_mm: float) -> Polygon:
+    """``poly`` with collinear vertices merged and barbs narrower than ``barb_mm`` folded back.
+    A result that would not be a valid polygon of (nearly) the same area is not used."""
+    out = shapely.simplify(poly, COLLINEAR_MM)
+    if barb_mm > 0:
+        rings = [_fold_barbs(np.asarray(r.coords)[:-1], barb_mm) for r in (out.exterior, *out.interiors)]
+        folded = Polygon(rings[0], rings[1:])
+        if folded.is_valid and abs(folded.area - out.area) <= barb_mm * barb_mm * len(rings[0]):
+            out = shapely.simplify(folded, COLLINEAR_MM)
+    return out if out.is_valid and not out.is_empty else poly

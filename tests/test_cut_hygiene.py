@@ -1,0 +1,87 @@
+"""Geometry hygiene of the written files: collinear vertices merged, no edge shorter than 0.01 mm,
+no barb narrower than the kerf (read back from the DXF with ezdxf)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from _cut_readback import cut_folder, read_dxf
+from leaffab.resources import template_path
+
+LAYERS = ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet"]
+KERF_MM = 0.1
+
+
+def _rings(path):
+    _doc, polys, *_ = read_dxf(path)
+    for p in polys["CUT"] + polys["LINER"]:
+        for r in (p.exterior, *p.interiors):
+            yield np.asarray(r.coords)[:-1]
+
+
+def _faults(path, kerf_mm):
+    """(collinear vertices, edges < 0.01 mm, barbs narrower than the kerf, vertices) of one file."""
+    collinear = short = barbs = vertices = 0
+    for c in _rings(path):
+        vertices += len(c)
+        prev, nxt = np.roll(c, 1, 0), np.roll(c, -1, 0)
+        a, b = c - prev, nxt - c
+        cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+        # distance of each vertex from the chord of its two neighbours (the file rounds to 1 nm)
+        dev = np.abs(cross) / np.hypot(*(a + b).T)
+        collinear += int(np.sum((dev < 5e-6) & (np.einsum("ij,ij->i", a, b) > 0)))
+        short += int(np.sum(np.hypot(*b.T) < 0.01))
+        n = len(c)
+        for i in range(n):
+            p, s, t, q = c[i - 1], c[i], c[(i + 1) % n], c[(i + 2) % n]
+            if np.hypot(*(t - s)) > 1.0:
+                continue
+            # where the two neighbouring edges' lines meet
+            m = np.array([s - p, -(q - t)]).T
+            if abs(np.linalg.det(m)) < 1e-9 * np.hypot(*(s - p)) * np.hypot(*(q - t)):
+                continue
+            u = np.linalg.solve(m, t - p)
+            x = p + u[0] * (s - p)
+            if u[0] <= 0 or np.dot(q - x, q - t) <= 0:
+                continue
+            tri = np.array([s, t, x])
+            sides = np.hypot(*(tri - np.roll(tri, 1, 0)).T)
+            area = abs((t - s)[0] * (x - s)[1] - (t - s)[1] * (x - s)[0]) / 2
+            if sides.max() > 0 and 2 * area / sides.max() < kerf_mm and max(np.hypot(*(x - s)), np.hypot(*(x - t))) < 1.0:
+                barbs += 1
+    return collinear, short, barbs, vertices
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    return cut_folder(tmp_path_factory, template_path("paper-prototype"))
+
+
+@pytest.fixture(scope="module")
+def raw(tmp_path_factory):
+    """The same cut with the hygiene step switched off: what the boolean operations leave."""
+    import leaffab.fabrication.cutset as cutset
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(cutset, "clean_polygon", lambda p, barb_mm: p)
+    try:
+        return cut_folder(tmp_path_factory, template_path("paper-prototype"))
+    finally:
+        mp.undo()
+
+
+@pytest.mark.parametrize("layer", LAYERS)
+def test_written_outlines_have_no_collinear_vertices_short_edges_or_barbs(out, layer):
+    collinear, short, barbs, _n = _faults(out / f"{layer}.dxf", KERF_MM)
+    assert (collinear, short, barbs) == (0, 0, 0)
+
+
+def test_without_the_hygiene_step_the_checks_find_the_litter_and_more_vertices(out, raw):
+    # the checks above can fail: the raw top paper has collinear vertices, micrometre edges and the
+    # barbs at the inner panel corners next to A
+    collinear, short, barbs, n_raw = _faults(raw / "paper_top.dxf", KERF_MM)
+    assert collinear > 100 and short > 0 and barbs > 0
+    for layer in LAYERS:
+        assert _faults(out / f"{layer}.dxf", KERF_MM)[3] <= _faults(raw / f"{layer}.dxf", KERF_MM)[3], layer
+    assert _faults(out / "paper_top.dxf", KERF_MM)[3] < n_raw
