@@ -83,3 +83,24 @@ def svg_in_file_order(path):
                 raise AssertionError(f"{path}: unexpected <{tag}>")
             out.append((layer, geom))
     return out
+
+
+def pet_strips(out_dir):
+    """The PET strips as cut, from ``pet.dxf`` and the tab snip lines of ``manifest.json``: the
+    sheet (the FRAME outline) less every CUT waste piece is the carrier with its strips; cut along
+    the snip lines, the parts that do not reach the sheet's edge are the strips."""
+    import json
+
+    from shapely import union_all
+    from shapely.geometry import MultiLineString
+    from shapely.ops import split
+
+    _doc, polys, *_ = read_dxf(out_dir / "pet.dxf")
+    (frame,) = polys["FRAME"]
+    carrier = frame.difference(union_all(polys["CUT"]))
+    manifest = json.loads((out_dir / "manifest.json").read_text())
+    snips = [ln for e in manifest["pet_creases"] for ln in e["tab_snip_lines_mm"]]
+    if not snips:
+        return []
+    parts = split(carrier, MultiLineString(snips))
+    return [p for p in parts.geoms if p.distance(frame.exterior) > 1.0]

@@ -13,7 +13,7 @@ from shapely import STRtree, union_all
 from shapely.geometry import LineString
 from shapely.ops import substring
 
-from _cut_readback import cut_folder, read_dxf
+from _cut_readback import cut_folder, pet_strips, read_dxf
 from leaffab.design import load_design
 from leaffab.pattern.geometry import leaf_out_pattern
 from leaffab.resources import template_path
@@ -41,6 +41,12 @@ def manifest(out):
 @pytest.fixture(scope="module")
 def dxf(out):
     return {name: read_dxf(out / f"{name}.dxf") for name in LAYERS}
+
+
+@pytest.fixture(scope="module")
+def strips(out):
+    """The PET strips as cut (they hang in their sheet by tabs, so CUT holds the waste around them)."""
+    return pet_strips(out)
 
 
 @pytest.fixture(scope="module")
@@ -142,7 +148,7 @@ def test_one_nylon_piece_spans_every_crease(dxf, pattern):
         assert pieces[0].buffer(1e-6).contains(line)
 
 
-def test_pet_strips_follow_the_perforation_rule_of_design_notes_section_6(dxf, pattern, design, manifest):
+def test_pet_strips_follow_the_perforation_rule_of_design_notes_section_6(dxf, strips, pattern, design, manifest):
     pet = design.pet
     alpha = math.pi / 5
     half_kerf = manifest["kerf_mm"] / 2
@@ -153,7 +159,6 @@ def test_pet_strips_follow_the_perforation_rule_of_design_notes_section_6(dxf, p
     first = stop + (ell - (m * pet.cut_length_mm + (m - 1) * pet.gap_mm)) / 2
     expected = [(first + i * (pet.cut_length_mm + pet.gap_mm), first + i * (pet.cut_length_mm + pet.gap_mm)
                  + pet.cut_length_mm) for i in range(m)]
-    strips = dxf["pet"][1]["CUT"]
     cuts = [ln for layer, ln in dxf["pet"][2] if layer == "CUT"]
     boundary = [line for role, line in crease_lines(pattern, ("boundary",))]
     assert len(strips) == len(boundary) == 5
@@ -172,8 +177,7 @@ def test_pet_strips_follow_the_perforation_rule_of_design_notes_section_6(dxf, p
         assert entry["w_eff_mm"] == pytest.approx(ell - m * pet.cut_length_mm, abs=1e-4)
 
 
-def test_pet_strips_keep_clearance_from_every_other_crease(dxf, pattern, design, manifest):
-    strips = dxf["pet"][1]["CUT"]
+def test_pet_strips_keep_clearance_from_every_other_crease(strips, pattern, design, manifest):
     half_kerf = manifest["kerf_mm"] / 2
     for role, line in crease_lines(pattern):
         for s in strips:
@@ -183,11 +187,11 @@ def test_pet_strips_keep_clearance_from_every_other_crease(dxf, pattern, design,
             assert nominal.distance(line) >= design.pet.clearance_mm - 1e-6
 
 
-def test_each_pet_strip_lies_only_on_the_two_top_paper_panels_beside_its_crease(dxf, manifest):
+def test_each_pet_strip_lies_only_on_the_two_top_paper_panels_beside_its_crease(dxf, strips, manifest):
     # bonded to any third panel it would bridge (and lock) a neighbouring crease
     h = manifest["kerf_mm"] / 2
     panels = [p.buffer(-h, join_style="mitre") for p in dxf["paper_top"][1]["CUT"]]
-    for strip in dxf["pet"][1]["CUT"]:
+    for strip in strips:
         nominal = strip.buffer(-h, join_style="mitre")
         under = [k for k, p in enumerate(panels) if nominal.intersection(p).area > 1e-6]
         assert len(under) == 2, under
@@ -227,12 +231,12 @@ def test_label_and_scale_square_are_engraved(dxf, design):
             assert part in label
 
 
-def test_manifest_matches_the_written_geometry(manifest, dxf, design):
+def test_manifest_matches_the_written_geometry(manifest, dxf, strips, design):
     assert [entry["name"] for entry in manifest["layers"]] == LAYERS
     for entry, spec in zip(manifest["layers"], design.layers):
         assert (entry["material"], entry["thickness_mm"], entry["role"]) == (spec.material, spec.thickness_mm, spec.role)
         assert entry["files"] == [f"{spec.name}.dxf", f"{spec.name}.svg"]
-        pieces = dxf[spec.name][1]["CUT"]
+        pieces = strips if spec.role == "stiffener" else dxf[spec.name][1]["CUT"]
         assert entry["pieces"] == len(pieces)
         assert entry["bbox_mm"] == pytest.approx(list(union_all(pieces).bounds), abs=1e-3)
 

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from shapely import STRtree, union_all
 from shapely.geometry import LineString
 
-from _cut_readback import read_dxf
+from _cut_readback import pet_strips, read_dxf
 from leaffab.atomic import write_bytes
 from leaffab.design import design_from_dict
 from leaffab.fabrication.cutset import cut_outputs
@@ -47,7 +47,7 @@ def test_written_pieces_are_valid_disjoint_and_pet_matches_the_manifest(tmp_path
     outline = union_all(pattern.panel_polygons())
     for entry in manifest["layers"]:
         _doc, polys, lines, _c, _t = read_dxf(out / f"{entry['name']}.dxf")
-        pieces = polys["CUT"]
+        pieces = pet_strips(out) if entry["role"] == "stiffener" else polys["CUT"]
         assert entry["pieces"] == len(pieces)
         assert all(p.is_valid and p.area > 0 for p in pieces)
         if pieces:

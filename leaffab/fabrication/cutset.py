@@ -10,6 +10,7 @@ from shapely.geometry import Polygon
 
 from leaffab.errors import LeaffabError, naming_design_file
 from leaffab.fabrication.adhesive import adhesive_pieces, liner_layers, liner_strips
+from leaffab.fabrication.carrier import carrier_for, snip_lines
 from leaffab.fabrication.collision import check_crease
 from leaffab.fabrication.comb import (
     band_half_width_mm,
@@ -39,13 +40,17 @@ from leaffab.fabrication.stiffener import check_bond, pet_strips
 @dataclass(frozen=True, eq=False)
 class LayerCut:
     """One layer's geometry: closed pieces (CUT), their names, perforation lines (CUT) and liner
-    strips (LINER)."""
+    strips (LINER). A layer whose pieces hang in their sheet by tabs (:mod:`.carrier`) has
+    ``waste``, the closed cuts around them (written on CUT instead of the pieces' outlines), and
+    ``tabs``, per piece its tab polygons (nominal) or snip lines (compensated)."""
 
     layer: object
     pieces: tuple[Polygon, ...]
     names: tuple[str, ...]
     lines: tuple = ()
     liner: tuple[Polygon, ...] = ()
+    waste: tuple[Polygon, ...] = ()
+    tabs: tuple = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -171,9 +176,11 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
         elif s.role == "hinge":
             nominal.append(LayerCut(s, hinge_pieces(outline), ("hinge",)))
         else:
+            carrier = carrier_for([st.strip for st in strips], [st.frame for st in strips])
             nominal.append(LayerCut(s, tuple(st.strip for st in strips),
                                     tuple(f"PET strip on {st.frame.label}" for st in strips),
-                                    lines=tuple(c for st in strips for c in st.cuts)))
+                                    lines=tuple(c for st in strips for c in st.cuts),
+                                    waste=carrier.waste, tabs=carrier.tabs))
 
     for lc in nominal:
         if lc.layer.role == "stiffener":
@@ -192,15 +199,21 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
         return snap(clean_polygon(snap(p), barb_mm=barb))
 
     nominal = [LayerCut(lc.layer, tuple(tidy(p) for p in lc.pieces), lc.names, lc.lines,
-                        tuple(tidy(p) for p in lc.liner)) for lc in nominal]
+                        tuple(tidy(p) for p in lc.liner), tuple(tidy(p) for p in lc.waste), lc.tabs)
+               for lc in nominal]
     compensated = []
     for lc in nominal:
         pieces = tuple(clean_polygon(offset_polygon(p, h), barb_mm=0.0) for p in lc.pieces)
         per_panel = lc.layer.role in ("panel", "adhesive")
         check_pieces(kerf, lc.layer.name, lc.names, lc.pieces, pieces,
                      between=(lambda i, j: crease_between(frames, i, j)) if per_panel else None)
+        waste = tuple(clean_polygon(offset_polygon(p, -h), barb_mm=0.0) for p in lc.waste)
+        if any(w.is_empty or not isinstance(w, Polygon) for w in waste):
+            raise LeaffabError(f"[fabrication] kerf_mm {kerf:g}: on layer {lc.layer.name} the slot around a strip is "
+                               "narrower than the kerf")
         compensated.append(LayerCut(lc.layer, pieces, lc.names, tuple(shorten_line(ln, h) for ln in lc.lines),
-                                    tuple(clean_polygon(offset_polygon(p, h), barb_mm=0.0) for p in lc.liner)))
+                                    tuple(clean_polygon(offset_polygon(p, h), barb_mm=0.0) for p in lc.liner),
+                                    waste, tuple(snip_lines(p, t, h) for p, t in zip(pieces, lc.tabs))))
     return Fabrication(design, pattern, frames, stack, ranges, gaps, half_widths, layouts, strips, marks, kerf,
                        tuple(nominal), tuple(compensated))
 

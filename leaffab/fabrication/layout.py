@@ -31,7 +31,11 @@ def layer_drawing(fab, lc, *, label: str) -> Drawing:
     """The drawing of one (kerf-compensated) layer ``lc`` of fabrication ``fab``."""
     m = fab.marks
     h = fab.kerf_mm / 2
-    cut = [pl for p in lc.pieces for pl in polygon_polylines(p)] + [Line(a, b) for a, b in lc.lines]
+    # pieces held by tabs are not cut round: the waste around them is
+    outlines = lc.waste if lc.waste else lc.pieces
+    # perforations first: with the strips held by tabs no outline encloses them, and they must
+    # still be cut while the strip is held by the whole sheet
+    cut = [Line(a, b) for a, b in lc.lines] + [pl for p in outlines for pl in polygon_polylines(p)]
     x0, y0, x1, y1 = m.frame_mm
     pins = [Circle(c, m.hole_radius_mm - h) for c in m.holes]
     frame = [_rect(x0 - h, y0 - h, x1 + h, y1 + h)]

@@ -32,6 +32,9 @@ def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
             entry["cut_lines"] = len(lc.lines)
         if lc.liner:
             entry["liner_pieces"] = len(lc.liner)
+        if lc.waste:
+            entry["waste_pieces"] = len(lc.waste)
+            entry["tabs"] = sum(len(t) for t in lc.tabs)
         layers.append(entry)
     creases = []
     for f in fab.frames:
@@ -45,6 +48,7 @@ def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
             "teeth": lay.n_columns,
             "gaps_mm": {k: _r(g.gap_mm) for k, g in fab.gaps[f.crease].items()},
         })
+    snips = next((lc.tabs for lc in fab.compensated if lc.layer.role == "stiffener"), ())
     pet = [{
         "crease": st.frame.label,
         "covered_length_mm": _r(st.perforation.covered_length_mm),
@@ -52,7 +56,8 @@ def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
         "w_eff_mm": _r(st.perforation.w_eff_mm),
         "covered_mm": [_r(v) for v in st.perforation.covered],
         "cut_positions_mm": [[_r(a), _r(b)] for a, b in st.perforation.cuts],
-    } for st in fab.strips]
+        "tab_snip_lines_mm": [[[_r(x), _r(y)] for x, y in ln.coords] for ln in tabs],
+    } for st, tabs in zip(fab.strips, snips or [()] * len(fab.strips))]
     x0, y0, x1, y1 = fab.marks.frame_mm
     return {
         "design": d.name,
