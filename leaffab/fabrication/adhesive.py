@@ -46,14 +46,38 @@ def adhesive_pieces(layer_name: str, faces: list[Polygon], outline: Polygon, fra
 
 def liner_strips(frames, half_widths: dict[int, float], outline: Polygon, *, extra_mm: float,
                  extend: dict[int, tuple[float, float]]) -> tuple[Polygon, ...]:
-    """The liner left on along every crease: the crease bands widened by ``extra_mm`` and carried
-    past free ends as far as the crease cuts (``extend``: crease -> (before start, after end)),
-    merged where they meet, within the leaf outline."""
-    bands = [f.rect(-extend[f.crease][0], f.length_mm + extend[f.crease][1], -(half_widths[f.crease] + extra_mm),
-                    half_widths[f.crease] + extra_mm) for f in frames]
-    strips = shapely.union_all(bands).intersection(outline)
-    parts = [p for p in getattr(strips, "geoms", [strips]) if p.area > 0]
-    return tuple(sorted(parts, key=lambda p: (round(p.bounds[0], 6), round(p.bounds[1], 6))))
+    """The liner left on along every crease, as one strip per crease so that a person can peel
+    each lengthwise from under the top paper's teeth (one star-shaped piece would have to be pulled
+    from under every panel at once). Each strip is the crease band widened by ``extra_mm`` and
+    carried past free ends as far as the crease cut (``extend``: crease -> (before start, after
+    end)), within the leaf outline; where bands overlap at a vertex the earlier crease keeps the
+    overlap, and a stray bit a later band leaves beyond it joins the strip it touches most.
+
+    The strips are what ``liner_pieces`` in the manifest counts and assembly.md asks to peel."""
+    taken = None
+    strips: list[Polygon] = []
+    strays: list[Polygon] = []
+    for f in frames:
+        w = half_widths[f.crease] + extra_mm
+        band = f.rect(-extend[f.crease][0], f.length_mm + extend[f.crease][1], -w, w).intersection(outline)
+        if taken is not None:
+            band = band.difference(taken)
+        # specks below 0.001 mm^2 are boolean noise where band corners meet, not liner
+        parts = sorted((p for p in getattr(band, "geoms", [band]) if isinstance(p, Polygon) and p.area > 1e-3),
+                       key=lambda p: -p.area)
+        if not parts:
+            continue
+        strips.append(parts[0])
+        strays += parts[1:]
+        taken = band if taken is None else shapely.union_all([taken, band])
+    for bit in strays:
+        k = max(range(len(strips)), key=lambda i: strips[i].boundary.intersection(bit.boundary).length)
+        merged = shapely.union_all([strips[k], bit])
+        if isinstance(merged, Polygon):
+            strips[k] = merged
+        else:
+            strips.append(bit)
+    return tuple(strips)
 
 
 def liner_layers(stack) -> set[str]:

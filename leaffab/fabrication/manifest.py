@@ -6,11 +6,19 @@ from __future__ import annotations
 import json
 import math
 
-from shapely import union_all
+import numpy as np
 
 
 def _r(x: float) -> float:
     return round(float(x), 4) + 0.0
+
+
+def _bbox(pieces):
+    """Bounding box of the pieces together (the union's bounds, without building the union)."""
+    if not pieces:
+        return None
+    b = np.array([p.bounds for p in pieces])
+    return [_r(b[:, 0].min()), _r(b[:, 1].min()), _r(b[:, 2].max()), _r(b[:, 3].max())]
 
 
 def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
@@ -25,7 +33,7 @@ def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
             "role": s.role,
             "files": [f"{s.name}.{f}" for f in formats],
             "pieces": len(lc.pieces),
-            "bbox_mm": [_r(v) for v in union_all(list(lc.pieces)).bounds] if lc.pieces else None,
+            "bbox_mm": _bbox(lc.pieces),
             "z_mm": [_r(s.z_bottom_mm), _r(s.z_top_mm)],
         }
         if lc.lines:

@@ -1,0 +1,118 @@
+"""assembly.md as a person follows it: the pin jig, which laser layers to switch off for each cut
+on the stack, weeding with counts that match the written files, liner strips a person can peel,
+and a bonding step for whatever adhesive the stack puts under the PET."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+from shapely import union_all
+from shapely.geometry import LineString, box
+
+from _cut_readback import cut_folder, read_dxf
+from leaffab.pattern.geometry import leaf_out_pattern
+from leaffab.resources import template_path
+from test_fabrication_rules import _design, _write
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    return cut_folder(tmp_path_factory, template_path("paper-prototype"))
+
+
+@pytest.fixture(scope="module")
+def text(out):
+    return (out / "assembly.md").read_text()
+
+
+@pytest.fixture(scope="module")
+def manifest(out):
+    return json.loads((out / "manifest.json").read_text())
+
+
+def _step(text, needle):
+    (line,) = [ln for ln in text.splitlines() if re.match(r"\d+\. ", ln) and needle in ln]
+    return line
+
+
+def _loose_chips(path, kerf_mm):
+    """Chips the laser leaves loose, from the file alone: every path burns kerf/2 on each side, so
+    material is left outside the pieces only where paths are more than a kerf apart; a bit of it
+    that does not reach the sheet's edge falls out (specks under 0.01 mm^2 are ash)."""
+    _doc, polys, *_ = read_dxf(path)
+    (frame,) = polys["FRAME"]
+    sheet = box(*frame.bounds)
+    burnt = union_all([p.buffer(kerf_mm / 2, join_style="mitre") for p in polys["CUT"]])
+    rest = sheet.difference(burnt)
+    return [p for p in getattr(rest, "geoms", [rest]) if p.area >= 0.01 and not p.intersects(sheet.exterior)]
+
+
+def test_weeding_of_the_bottom_paper_counts_the_chips_the_file_leaves(out, text, manifest):
+    chips = _loose_chips(out / "paper_bottom.dxf", manifest["kerf_mm"])
+    assert len(chips) > 50  # the comb gaps of the layers inside a fold are wider than the kerf
+    step = _step(text, "Cut `paper_bottom`")
+    m = re.search(r"Weed the (\d+) loose waste chips .* smallest (\d+\.\d\d) mm\^2", step)
+    assert m and int(m.group(1)) == len(chips)
+    assert float(m.group(2)) == pytest.approx(min(c.area for c in chips), abs=0.006)
+    # the top paper's chips lie on the liner strips, and are lifted with them
+    top = _loose_chips(out / "paper_top.dxf", manifest["kerf_mm"])
+    assert f"leaves {len(top)} waste chips in the crease bands" in text
+
+
+def test_vhb_waste_comes_off_before_the_transfer_but_adta_waste_stays_under_its_liner(text):
+    vhb = _step(text, "Cut `vhb`")
+    assert vhb.index("Weed it before the transfer") < vhb.index("onto the panels below")
+    adta = _step(text, "Cut `adta`")
+    assert "Do not weed it" in adta and "stays under its liner strips" in adta
+
+
+def test_the_liner_is_one_peelable_strip_per_crease_and_assembly_counts_them(out, text, manifest):
+    _doc, polys, *_ = read_dxf(out / "adta.dxf")
+    liner = polys["LINER"]
+    p = leaf_out_pattern(5, 70.0, 30.0)
+    v = p.vertices_mm
+    creases = [LineString([v[a], v[b]]) for (a, b), r in zip(p.edges, p.edges_role) if r != "free"]
+    leaf = union_all(p.panel_polygons()).area
+    assert len(liner) == len(creases) == 25
+    # each strip holds the middle of exactly one crease and no other: it peels lengthwise along it
+    for piece in liner:
+        held = [c for c in creases if piece.contains(c.interpolate(0.5, normalized=True))]
+        assert len(held) == 1
+        assert len(piece.interiors) == 0 and piece.area < 0.05 * leaf
+    assert next(e for e in manifest["layers"] if e["name"] == "adta")["liner_pieces"] == len(liner)
+    assert f"peel the {len(liner)} liner strips one by one" in text
+
+
+def test_pin_jig_and_the_layers_to_switch_off_for_every_cut_on_the_stack(text):
+    assert "## The pin jig" in text and "3 mm dowel pins" in text and "3.1 mm for 3 mm pins" in text
+    for needle in ("cut it there (`paper_top.dxf`", "Cut the leaf free on the stack"):
+        step = _step(text, needle)
+        assert "only `CUT`" in step and "switch off `REGISTRATION`" in step and "`FRAME`" in step
+    assert re.search(r"\| `paper_top.dxf` \| on the stack \| `CUT` \| `REGISTRATION`, `ENGRAVE`, `FRAME` \|", text)
+
+
+def test_pet_strips_are_carried_by_tabs_and_snipped_after_bonding(text, manifest):
+    tabs = next(e for e in manifest["layers"] if e["name"] == "pet")["tabs"]
+    cut = _step(text, "Cut `pet`")
+    assert f"by {tabs} tabs" in cut and "perforation cuts first" in cut
+    lay = _step(text, "Lay the `pet` sheet")
+    assert f"cut the {tabs} tabs" in lay and "tab_snip_lines_mm" in lay
+
+
+def test_an_adhesive_layer_under_the_pet_gets_its_own_bonding_step(tmp_path):
+    from leaffab.cli import main
+
+    data = _design()
+    pet = data["layers"].pop()
+    data["layers"] += [{"name": "pet_glue", "material": "adhesive transfer tape", "thickness_mm": 0.05,
+                        "role": "adhesive"}, pet]
+    path = _write(tmp_path, data)
+    assert main(["cut", str(path), "-o", str(tmp_path / "out")]) == 0
+    text = (tmp_path / "out" / "assembly.md").read_text()
+    step = _step(text, "Cut `pet_glue`")
+    assert "where the `pet` strips are bonded" in step
+    assert "bonds through the adhesive pieces laid for them" in _step(text, "Lay the `pet` sheet")
+    order = [text.index(f"Cut `{n}`") for n in ("paper_bottom", "vhb", "adta", "pet_glue", "pet")]
+    assert order == sorted(order)
