@@ -71,7 +71,8 @@ def _tabs(strip: Polygon, frame, ring, others, *, tab_width_mm: float) -> list[P
     return out
 
 
-def carrier_for(strips, frames, *, slot_mm: float = SLOT_MM, tab_width_mm: float = TAB_WIDTH_MM) -> Carrier:
+def carrier_for(strips, frames, *, layer_name: str = "pet", slot_mm: float = SLOT_MM,
+                tab_width_mm: float = TAB_WIDTH_MM) -> Carrier:
     """Waste slots and tabs for ``strips`` (polygons, one per frame of ``frames``, the crease each
     stiffens). Raises :class:`LeaffabError` naming the strip when no two tabs reach the sheet."""
     if not strips:
@@ -84,7 +85,7 @@ def carrier_for(strips, frames, *, slot_mm: float = SLOT_MM, tab_width_mm: float
         others = shapely.union_all([p for j, p in enumerate(strips) if j != k]) if len(strips) > 1 else None
         mine = _tabs(strip, frame, ring, others, tab_width_mm=tab_width_mm)
         if len(mine) < 2:
-            raise LeaffabError(f"layer of the PET strips: the strip on {frame.label} has no room for two tabs to its "
+            raise LeaffabError(f"layer {layer_name}: the PET strip on {frame.label} has no room for two tabs to its "
                                "carrier sheet")
         tabs.append(tuple(mine))
     waste = ring.difference(shapely.union_all([t for ts in tabs for t in ts]))

@@ -176,7 +176,7 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
         elif s.role == "hinge":
             nominal.append(LayerCut(s, hinge_pieces(outline), ("hinge",)))
         else:
-            carrier = carrier_for([st.strip for st in strips], [st.frame for st in strips])
+            carrier = carrier_for([st.strip for st in strips], [st.frame for st in strips], layer_name=s.name)
             nominal.append(LayerCut(s, tuple(st.strip for st in strips),
                                     tuple(f"PET strip on {st.frame.label}" for st in strips),
                                     lines=tuple(c for st in strips for c in st.cuts),
