@@ -85,3 +85,23 @@ def test_without_the_hygiene_step_the_checks_find_the_litter_and_more_vertices(o
     for layer in LAYERS:
         assert _faults(out / f"{layer}.dxf", KERF_MM)[3] <= _faults(raw / f"{layer}.dxf", KERF_MM)[3], layer
     assert _faults(out / "paper_top.dxf", KERF_MM)[3] < n_raw
+
+
+@pytest.mark.parametrize("n, L1, L2, kerf", [(7, 50.0, 36.0, 0.06), (6, 80.0, 40.0, 0.15), (5, 90.0, 50.0, 0.0)])
+def test_other_designs_and_kerfs_are_written_just_as_clean(tmp_path, n, L1, L2, kerf):
+    from leaffab.atomic import write_bytes
+    from leaffab.design import design_from_dict
+    from leaffab.fabrication.cutset import cut_outputs
+
+    design = design_from_dict({
+        "design": {"name": "hygiene"},
+        "pattern": {"n_cell": n, "L1_mm": L1, "L2_mm": L2},
+        "creases": {"main": {"kappa": 0.0, "rest_angle_deg": 0.0}, "sub": {"kappa": 0.0},
+                    "boundary": {"kappa_per_width": 0.76, "rest_angle_deg": -71.8}},
+        "fabrication": {"kerf_mm": kerf, "sheet_mm": [1000.0, 1000.0]},
+    })
+    for name, data in cut_outputs(design, formats=("dxf",)).items():
+        write_bytes(tmp_path / name, data)
+    for layer in LAYERS:
+        collinear, short, barbs, _n = _faults(tmp_path / f"{layer}.dxf", kerf)
+        assert (collinear, short, barbs) == (0, 0, 0), layer

@@ -79,8 +79,9 @@ def check_bond(strips, frames, layer_name: str, pieces, pet, *, area_tol_mm2: fl
                          and ({f.left_face, f.right_face} & own)),
                         key=lambda f: f.line.distance(st.strip.intersection(piece)), default=None)
             across = f" across crease {other.label}" if other is not None else ""
+            panel = names[k] if names is not None else f"panel {k + 1}"
             raise LeaffabError(
                 f"[pet] strip_width_mm {pet.strip_width_mm:g}: the PET strip on {st.frame.label} lies over "
-                f"{names[k] if names is not None else f'panel {k + 1}'} of layer {layer_name}{across} (its comb teeth reach past the crease line), so "
+                f"{panel} of layer {layer_name}{across} (its comb teeth reach past the crease line), so "
                 "bonding it would lock that crease; use narrower strips"
             )

@@ -109,7 +109,7 @@ def _layers_section(fab, manifest) -> H.Section:
         previews.append(H.figure(svg, f"{layer['name']}: {layer['material']}, {layer['thickness_mm']:g} mm, "
                                  f"{layer['role']}, {layer['pieces']} piece(s)"))
     body = ("<p>Designed (uncompensated) geometry of every layer, bottom to top; the cut files carry the kerf "
-            f"compensation ({fab.kerf_mm:g} mm kerf). Red: cut, blue: frame and registration, black: engrave, "
+            f"compensation ({fab.kerf_mm:g} mm kerf). Red: cut, magenta: registration holes, blue: sheet frame, black: engrave, "
             "green: liner.</p>")
     body += f'<div class="layers">{"".join(previews)}</div>'
     body += H.table(["layer", "material", "thickness", "role", "pieces", "files"],
