@@ -68,6 +68,22 @@ def test_vhb_waste_comes_off_before_the_transfer_but_adta_waste_stays_under_its_
     assert "Do not weed it" in adta and "stays under its liner strips" in adta
 
 
+def test_the_adta_band_waste_lies_wholly_under_its_liner_strips(out, manifest):
+    # so none of it is bared when the top liner comes off, and none glues the top paper in a band
+    from leaffab.design import load_design
+
+    inset = load_design(template_path("paper-prototype")).fabrication.adhesive_inset_mm
+    h = manifest["kerf_mm"] / 2
+    _doc, polys, *_ = read_dxf(out / "adta.dxf")
+    leaf = union_all(leaf_out_pattern(5, 70.0, 30.0).panel_polygons())
+    pieces = union_all([p.buffer(-h, join_style="mitre") for p in polys["CUT"]])
+    liner = union_all([p.buffer(-h, join_style="mitre") for p in polys["LINER"]])
+    rim = leaf.difference(leaf.buffer(-inset, join_style="mitre"))  # the free-edge inset, outside every band
+    band_waste = leaf.difference(pieces).difference(rim)
+    assert band_waste.area > 1000
+    assert band_waste.difference(liner).area < 1.0  # corner specks where bands meet the rim
+
+
 def test_the_liner_is_one_peelable_strip_per_crease_and_assembly_counts_them(out, text, manifest):
     _doc, polys, *_ = read_dxf(out / "adta.dxf")
     liner = polys["LINER"]

@@ -46,7 +46,8 @@ def adhesive_pieces(layer_name: str, faces: list[Polygon], outline: Polygon, fra
 
 def liner_strips(frames, half_widths: dict[int, float], outline: Polygon, *, extra_mm: float,
                  extend: dict[int, tuple[float, float]]) -> tuple[Polygon, ...]:
-    """The liner left on along every crease, as one strip per crease so that a person can peel
+    """The liner left on along every crease (the whole band waste when ``extra_mm`` is the
+    adhesive inset, so none of it is bared when the rest of the liner comes off), as one strip per crease so that a person can peel
     each lengthwise from under the top paper's teeth (one star-shaped piece would have to be pulled
     from under every panel at once). Each strip is the crease band widened by ``extra_mm`` and
     carried past free ends as far as the crease cut (``extend``: crease -> (before start, after

@@ -125,7 +125,7 @@ def assembly_markdown(fab) -> str:
             steps.append(f"Cut `{n}` ({f}) as a loose sheet: `CUT` through the adhesive and its liners "
                          f"({len(lc.pieces)} pieces, one per panel), `LINER` through the top liner only "
                          f"({len(lc.liner)} liner strips, one per crease). Do not weed it: the band waste between "
-                         "the pieces stays under its liner strips. Peel the bottom liner, lay the sheet on the pins "
+                         "the pieces stays under its liner strips, which reach the pieces' edges. Peel the bottom liner, lay the sheet on the pins "
                          "onto the hinge and press, then peel the top liner everywhere except the "
                          f"{len(lc.liner)} `LINER` strips along the creases.")
         elif s.role == "adhesive" and upper is not None and upper.role == "stiffener":

@@ -169,7 +169,7 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
         elif s.role == "adhesive":
             pieces = adhesive_pieces(s.name, faces, outline, frames, half_widths, inset_mm=fab.adhesive_inset_mm,
                                      extend=extend, names=panel_names)
-            liner = (liner_strips(frames, half_widths, outline, extra_mm=fab.adhesive_inset_mm / 2, extend=extend)
+            liner = (liner_strips(frames, half_widths, outline, extra_mm=fab.adhesive_inset_mm, extend=extend)
                      if s.name in liners else ())
             nominal.append(LayerCut(s, pieces, tuple(f"adhesive of {nm}" for nm in panel_names),
                                     liner=liner))
