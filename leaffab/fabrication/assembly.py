@@ -152,13 +152,13 @@ def assembly_markdown(fab) -> str:
                              "panel pieces), so the hinge folds freely.")
         elif s.role == "stiffener":
             tabs = sum(len(t) for t in lc.tabs)
-            bonded = ("the adhesive pieces laid for them" if k > 0 and stack[k - 1].role == "adhesive"
-                      else "a bond only outside each crease band")
+            bonded = ("bonds through the adhesive pieces laid for them" if k > 0 and stack[k - 1].role == "adhesive"
+                      else "is bonded only outside its crease band (no adhesive layer for it in the stack)")
             steps.append(f"Cut `{n}` ({f}) as a loose sheet: the perforation cuts first, then the waste slots round "
                          f"the strips ({len(lc.waste)} waste pieces; push them out). The {len(lc.pieces)} strips "
                          f"stay in the sheet by {tabs} tabs, so the sheet carries them registered.")
             steps.append(f"Lay the `{n}` sheet on the pins onto the stack: each strip lands centred on its crease "
-                         f"(cuts on the crease line) and bonds through {bonded}, so it bends freely across the band. "
+                         f"(cuts on the crease line) and {bonded}, so it bends freely across the band. "
                          f"Press, cut the {tabs} tabs with a scalpel along the strips' edges "
                          "(`tab_snip_lines_mm` in `manifest.json`) and lift the carrier sheet off the pins.")
     steps.append(f"Cut the leaf free on the stack along the `{hinge.name}` outline ({f'`{hinge.name}.dxf`'}, only "
