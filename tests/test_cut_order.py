@@ -21,29 +21,49 @@ def out(tmp_path_factory):
     return cut_folder(tmp_path_factory, template_path("paper-prototype"))
 
 
-def _late_features(entities):
-    """(outline index, feature index) for every feature that lies inside a closed outline of the
-    same layer but comes after it."""
-    bad = []
+def _nesting(entities):
+    """(outline index, feature index) for every entity that lies inside a closed outline, on any
+    layer of the file (a cutter may run the layers in file order)."""
     geoms = [g for _layer, g in entities]
     tree = STRtree(geoms)
-    for i, (layer, outline) in enumerate(entities):
+    pairs = []
+    for i, (_layer, outline) in enumerate(entities):
         if outline.geom_type != "Polygon" or outline.area == 0:
             continue
-        for j in tree.query(outline, predicate="contains_properly"):
-            if j != i and entities[j][0] == layer and j > i:
-                bad.append((i, int(j)))
-    return bad
+        pairs += [(i, int(j)) for j in tree.query(outline, predicate="contains_properly") if j != i]
+    return pairs
 
 
 @pytest.mark.parametrize("layer", LAYERS)
 @pytest.mark.parametrize("fmt", ["dxf", "svg"])
 def test_inner_features_come_before_the_outline_that_contains_them(out, layer, fmt):
     entities = (dxf_in_file_order if fmt == "dxf" else svg_in_file_order)(out / f"{layer}.{fmt}")
-    contained = sum(1 for i, (_l, g) in enumerate(entities) if g.geom_type == "Polygon"
-                    for _j in STRtree([x for _, x in entities]).query(g, predicate="contains_properly"))
-    assert contained > 0  # the check is not empty: the frame at least encloses the pin holes' layer-mates
-    assert _late_features(entities) == []
+    pairs = _nesting(entities)
+    assert len(pairs) >= len(entities) - 1  # not empty: the sheet frame encloses everything else
+    assert [(i, j) for i, j in pairs if j > i] == []
+
+
+@pytest.mark.parametrize("fmt", ["dxf", "svg"])
+def test_every_writer_writes_a_piece_s_holes_and_inner_cuts_before_the_piece(tmp_path, fmt):
+    # the prototype has no piece with a hole, so draw one the way layout does and read the file back
+    from shapely.geometry import Polygon
+
+    from leaffab.drawing import Drawing
+    from leaffab.fabrication.layout import polygon_polylines
+    from leaffab.writers import get_writer
+
+    # a frame-shaped piece, a perforation in its material, and an island piece (with its own hole)
+    # standing in the frame's hole
+    piece = Polygon([(0, 0), (40, 0), (40, 30), (0, 30)], [[(5, 5), (35, 5), (35, 25), (5, 25)]])
+    island = Polygon([(10, 10), (30, 10), (30, 20), (10, 20)], [[(15, 12), (25, 12), (25, 18), (15, 18)]])
+    ents = [*polygon_polylines(piece), Line((2, 27), (12, 27)), *polygon_polylines(island)]
+    path = tmp_path / f"t.{fmt}"
+    path.write_bytes(get_writer(fmt)(Drawing("t", (-1, -1, 41, 31), (DrawingLayer("CUT", RED, tuple(ents)),))))
+    entities = (dxf_in_file_order if fmt == "dxf" else svg_in_file_order)(path)
+    pairs = _nesting(entities)
+    assert len(pairs) >= 7  # hole, line, island, island's hole in the piece; island, its hole in the hole; ...
+    assert [(i, j) for i, j in pairs if j > i] == []
+    assert entities[-1][1].area == pytest.approx(40 * 30)  # the piece's outline is cut last
 
 
 def test_pet_perforations_are_cut_before_any_cut_that_frees_their_strip(out):
