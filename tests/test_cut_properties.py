@@ -27,6 +27,7 @@ from leaffab.pattern.geometry import leaf_out_pattern
     pet_gap=st.floats(2.0, 15.0),
 )
 @example(n=7, L1=50.0, L2=36.0, kerf=0.06, pet_gap=2.0)  # 0.4999990 mm: the file's 1 nm rounding, not a bug
+@example(n=6, L1=50.0, L2=36.00000000000001, kerf=0.0, pet_gap=2.0)  # PET waste split by the 1 nm grid at a tab
 def test_written_pieces_are_valid_disjoint_and_pet_matches_the_manifest(tmp_path, n, L1, L2, kerf, pet_gap):
     design = design_from_dict({
         "design": {"name": "prop"},

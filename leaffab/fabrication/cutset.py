@@ -198,8 +198,13 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
     def tidy(p):
         return snap(clean_polygon(snap(p), barb_mm=barb))
 
+    def tidy_parts(polys):
+        # waste and liner pieces may be split where the 1 nm grid closes a hair-thin neck: each part
+        # is then cut on its own
+        return tuple(q for p in polys for q in getattr(tidy(p), "geoms", [tidy(p)]) if q.area > 0)
+
     nominal = [LayerCut(lc.layer, tuple(tidy(p) for p in lc.pieces), lc.names, lc.lines,
-                        tuple(tidy(p) for p in lc.liner), tuple(tidy(p) for p in lc.waste), lc.tabs)
+                        tidy_parts(lc.liner), tidy_parts(lc.waste), lc.tabs)
                for lc in nominal]
     compensated = []
     for lc in nominal:

@@ -61,8 +61,13 @@ def _fold_barbs(ring: np.ndarray, width_mm: float) -> np.ndarray:
 
 def clean_polygon(poly: Polygon, *, barb_mm: float) -> Polygon:
     """``poly`` with collinear vertices merged and barbs narrower than ``barb_mm`` folded back.
-    A result that would not be a valid polygon of (nearly) the same area is not used."""
+    A result that would not be a valid polygon of (nearly) the same area is not used; a
+    multipolygon is cleaned part by part."""
+    if poly.geom_type == "MultiPolygon":
+        return shapely.MultiPolygon([clean_polygon(p, barb_mm=barb_mm) for p in poly.geoms])
     out = shapely.simplify(poly, COLLINEAR_MM)
+    if out.geom_type != "Polygon":
+        return poly
     if barb_mm > 0:
         rings = [_fold_barbs(np.asarray(r.coords)[:-1], barb_mm) for r in (out.exterior, *out.interiors)]
         folded = Polygon(rings[0], rings[1:])
