@@ -10,6 +10,7 @@ from shapely.geometry import Polygon
 
 from leaffab.errors import LeaffabError, naming_design_file
 from leaffab.fabrication.adhesive import adhesive_pieces, liner_layers, liner_strips
+from leaffab.fabrication.carrier import carrier_for, snip_lines
 from leaffab.fabrication.collision import check_crease
 from leaffab.fabrication.comb import (
     band_half_width_mm,
@@ -20,6 +21,7 @@ from leaffab.fabrication.comb import (
 from leaffab.fabrication.frames import crease_frames
 from leaffab.fabrication.gaps import layer_gap
 from leaffab.fabrication.hinge import hinge_pieces
+from leaffab.fabrication.hygiene import MIN_EDGE_MM, clean_polygon
 from leaffab.fabrication.kerf import (
     check_features,
     check_pieces,
@@ -29,6 +31,7 @@ from leaffab.fabrication.kerf import (
 )
 from leaffab.fabrication.marks import check_sheet, marks_for
 from leaffab.fabrication.motion import fold_ranges
+from leaffab.fabrication.names import crease_between, panel_label
 from leaffab.fabrication.panels import panel_pieces
 from leaffab.fabrication.stack import layer_stack
 from leaffab.fabrication.stiffener import check_bond, pet_strips
@@ -37,13 +40,17 @@ from leaffab.fabrication.stiffener import check_bond, pet_strips
 @dataclass(frozen=True, eq=False)
 class LayerCut:
     """One layer's geometry: closed pieces (CUT), their names, perforation lines (CUT) and liner
-    strips (LINER)."""
+    strips (LINER). A layer whose pieces hang in their sheet by tabs (:mod:`.carrier`) has
+    ``waste``, the closed cuts around them (written on CUT instead of the pieces' outlines), and
+    ``tabs``, per piece its tab polygons (nominal) or snip lines (compensated)."""
 
     layer: object
     pieces: tuple[Polygon, ...]
     names: tuple[str, ...]
     lines: tuple = ()
     liner: tuple[Polygon, ...] = ()
+    waste: tuple[Polygon, ...] = ()
+    tabs: tuple = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -157,6 +164,7 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
               for f in frames}
     strips = pet_strips(frames, springs.perforations, design.pet, outline)
     liners = liner_layers(stack)
+    panel_names = tuple(panel_label(pattern, i) for i in range(len(faces)))
     nominal = []
     for s in stack:
         if s.role == "panel":
@@ -164,40 +172,61 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
                                depth_mm=comb.tooth_depth_mm, side_clearance_mm=comb.side_clearance_mm,
                                extend_start_mm=extend[f.crease][0], extend_end_mm=extend[f.crease][1])
                     for f in frames]
-            pieces = panel_pieces(s.name, outline, faces, cuts)
-            nominal.append(LayerCut(s, pieces, tuple(f"panel {i + 1}" for i in range(len(pieces)))))
+            pieces = panel_pieces(s.name, outline, faces, cuts, names=panel_names)
+            nominal.append(LayerCut(s, pieces, panel_names))
         elif s.role == "adhesive":
             pieces = adhesive_pieces(s.name, faces, outline, frames, half_widths, inset_mm=fab.adhesive_inset_mm,
-                                     extend=extend)
-            liner = (liner_strips(frames, half_widths, outline, extra_mm=fab.adhesive_inset_mm / 2, extend=extend)
+                                     extend=extend, names=panel_names)
+            liner = (liner_strips(frames, half_widths, outline, extra_mm=fab.adhesive_inset_mm, extend=extend)
                      if s.name in liners else ())
-            nominal.append(LayerCut(s, pieces, tuple(f"adhesive of panel {i + 1}" for i in range(len(pieces))),
+            nominal.append(LayerCut(s, pieces, tuple(f"adhesive of {nm}" for nm in panel_names),
                                     liner=liner))
         elif s.role == "hinge":
             nominal.append(LayerCut(s, hinge_pieces(outline), ("hinge",)))
         else:
+            carrier = carrier_for([st.strip for st in strips], [st.frame for st in strips], layer_name=s.name)
             nominal.append(LayerCut(s, tuple(st.strip for st in strips),
                                     tuple(f"PET strip on {st.frame.label}" for st in strips),
-                                    lines=tuple(c for st in strips for c in st.cuts)))
+                                    lines=tuple(c for st in strips for c in st.cuts),
+                                    waste=carrier.waste, tabs=carrier.tabs))
 
     for lc in nominal:
         if lc.layer.role == "stiffener":
             bonded = min((p for p in nominal if p.layer.role == "panel"),
                          key=lambda p: abs(p.layer.index - lc.layer.index))
-            check_bond(strips, frames, bonded.layer.name, bonded.pieces, design.pet)
+            check_bond(strips, frames, bonded.layer.name, bonded.pieces, design.pet, names=bonded.names)
 
-    marks = marks_for(outline.bounds, max((_label(design, s, kerf) for s in stack), key=len))
+    marks = marks_for(outline.bounds, max((_label(design, s, kerf) for s in stack), key=len),
+                      hole_diameter_mm=fab.pin_diameter_mm + fab.pin_clearance_mm)
     check_sheet(marks, fab.sheet_mm)
 
     h = kerf / 2
-    nominal = [LayerCut(lc.layer, tuple(snap(p) for p in lc.pieces), lc.names, lc.lines,
-                        tuple(snap(p) for p in lc.liner)) for lc in nominal]
+    barb = max(kerf, MIN_EDGE_MM)
+
+    def tidy(p):
+        return snap(clean_polygon(snap(p), barb_mm=barb))
+
+    def tidy_parts(polys):
+        # waste and liner pieces may be split where the 1 nm grid closes a hair-thin neck: each part
+        # is then cut on its own
+        return tuple(q for p in polys for q in getattr(tidy(p), "geoms", [tidy(p)]) if q.area > 0)
+
+    nominal = [LayerCut(lc.layer, tuple(tidy(p) for p in lc.pieces), lc.names, lc.lines,
+                        tidy_parts(lc.liner), tidy_parts(lc.waste), lc.tabs)
+               for lc in nominal]
     compensated = []
     for lc in nominal:
-        pieces = tuple(offset_polygon(p, h) for p in lc.pieces)
-        check_pieces(kerf, lc.layer.name, lc.names, lc.pieces, pieces)
+        pieces = tuple(clean_polygon(offset_polygon(p, h), barb_mm=0.0) for p in lc.pieces)
+        per_panel = lc.layer.role in ("panel", "adhesive")
+        check_pieces(kerf, lc.layer.name, lc.names, lc.pieces, pieces,
+                     between=(lambda i, j: crease_between(frames, i, j)) if per_panel else None)
+        waste = tuple(clean_polygon(offset_polygon(p, -h), barb_mm=0.0) for p in lc.waste)
+        if any(w.is_empty or not isinstance(w, Polygon) for w in waste):
+            raise LeaffabError(f"[fabrication] kerf_mm {kerf:g}: on layer {lc.layer.name} the slot around a strip is "
+                               "narrower than the kerf")
         compensated.append(LayerCut(lc.layer, pieces, lc.names, tuple(shorten_line(ln, h) for ln in lc.lines),
-                                    tuple(offset_polygon(p, h) for p in lc.liner)))
+                                    tuple(clean_polygon(offset_polygon(p, h), barb_mm=0.0) for p in lc.liner),
+                                    waste, tuple(snip_lines(p, t, h) for p, t in zip(pieces, lc.tabs))))
     return Fabrication(design, pattern, frames, stack, ranges, gaps, half_widths, layouts, strips, marks, kerf,
                        tuple(nominal), tuple(compensated))
 

@@ -6,11 +6,19 @@ from __future__ import annotations
 import json
 import math
 
-from shapely import union_all
+import numpy as np
 
 
 def _r(x: float) -> float:
     return round(float(x), 4) + 0.0
+
+
+def _bbox(pieces):
+    """Bounding box of the pieces together (the union's bounds, without building the union)."""
+    if not pieces:
+        return None
+    b = np.array([p.bounds for p in pieces])
+    return [_r(b[:, 0].min()), _r(b[:, 1].min()), _r(b[:, 2].max()), _r(b[:, 3].max())]
 
 
 def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
@@ -25,13 +33,16 @@ def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
             "role": s.role,
             "files": [f"{s.name}.{f}" for f in formats],
             "pieces": len(lc.pieces),
-            "bbox_mm": [_r(v) for v in union_all(list(lc.pieces)).bounds] if lc.pieces else None,
+            "bbox_mm": _bbox(lc.pieces),
             "z_mm": [_r(s.z_bottom_mm), _r(s.z_top_mm)],
         }
         if lc.lines:
             entry["cut_lines"] = len(lc.lines)
         if lc.liner:
             entry["liner_pieces"] = len(lc.liner)
+        if lc.waste:
+            entry["waste_pieces"] = len(lc.waste)
+            entry["tabs"] = sum(len(t) for t in lc.tabs)
         layers.append(entry)
     creases = []
     for f in fab.frames:
@@ -45,6 +56,7 @@ def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
             "teeth": lay.n_columns,
             "gaps_mm": {k: _r(g.gap_mm) for k, g in fab.gaps[f.crease].items()},
         })
+    snips = next((lc.tabs for lc in fab.compensated if lc.layer.role == "stiffener"), ())
     pet = [{
         "crease": st.frame.label,
         "covered_length_mm": _r(st.perforation.covered_length_mm),
@@ -52,7 +64,8 @@ def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
         "w_eff_mm": _r(st.perforation.w_eff_mm),
         "covered_mm": [_r(v) for v in st.perforation.covered],
         "cut_positions_mm": [[_r(a), _r(b)] for a, b in st.perforation.cuts],
-    } for st in fab.strips]
+        "tab_snip_lines_mm": [[[_r(x), _r(y)] for x, y in ln.coords] for ln in tabs],
+    } for st, tabs in zip(fab.strips, snips or [()] * len(fab.strips))]
     x0, y0, x1, y1 = fab.marks.frame_mm
     return {
         "design": d.name,
