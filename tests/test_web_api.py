@@ -7,7 +7,6 @@ import copy
 import importlib.resources
 import io
 import json
-import re
 import subprocess
 import sys
 import zipfile
@@ -198,15 +197,13 @@ def test_build_zip_is_byte_identical_to_leaffab_build_of_the_downloaded_design(c
     assert json.loads(got["manifest.json"]) and "pet.dxf" in got  # a real build, not an empty folder
 
 
-def test_build_zip_with_test_data_differs_from_leaffab_build_only_in_where_the_data_lay(client, initial, tmp_path):
-    # dump_design writes [calibration].data absolute, and the report shows that dump: a build's
-    # report.html names the folder its test data lay in, wherever leaffab build runs.
+def test_build_zip_with_test_data_is_byte_identical_to_leaffab_build_too(client, initial, tmp_path):
+    # The report embeds the design with its test-data path relative to the design file, so a build
+    # with [calibration] does not depend on the folder it ran in either.
     got, want = _zip_and_cli_build(client, copy.deepcopy(initial), tmp_path, data=True)
     assert "calibration.json" in got
-    assert {k: v for k, v in got.items() if k != "report.html"} == {k: v for k, v in want.items() if k != "report.html"}
-    line = re.compile(rb"data = &quot;[^&]*/pet-crease-cyclic-100.csv&quot;")
-    assert len(line.findall(got["report.html"])) == 1
-    assert line.sub(b"DATA", got["report.html"]) == line.sub(b"DATA", want["report.html"])
+    assert got == want
+    assert b"data = &quot;pet-crease-cyclic-100.csv&quot;" in got["report.html"]
 
 
 def test_request_bodies_over_the_limit_are_refused(client):

@@ -7,6 +7,7 @@ the section and the key.
 from __future__ import annotations
 
 import math
+import os
 import tomllib
 from dataclasses import replace
 from pathlib import Path
@@ -353,11 +354,13 @@ def _toml_value(v: Any) -> str:
     raise TypeError(type(v))
 
 
-def dump_design(design: Design) -> str:
+def dump_design(design: Design, *, relative_to: Path | None = None) -> str:
     """The design as a complete TOML file that :func:`load_design` reads back to an equal design.
 
     Every value is written out, defaults included, so the file documents exactly what was used.
-    A calibration data path is written absolute.
+    A calibration data path is written absolute, or relative to the folder ``relative_to`` when
+    given (where the dump will lie beside the design file), so that a report embedding the dump does
+    not name the folder the build ran in.
     """
     lines = [f"# leaffab design {design.name!r}, written by leaffab", ""]
 
@@ -392,7 +395,10 @@ def dump_design(design: Design) -> str:
                             "role": layer.role, "density_kg_m3": layer.density_kg_m3})
     if design.calibration is not None:
         cal = design.calibration
-        emit("[calibration]", {key.name: getattr(cal, key.name) for key in SECTIONS_BY_NAME["calibration"].keys})
+        values = {key.name: getattr(cal, key.name) for key in SECTIONS_BY_NAME["calibration"].keys}
+        if relative_to is not None and Path(values["data"]).is_absolute():
+            values["data"] = Path(os.path.relpath(values["data"], Path(relative_to).resolve())).as_posix()
+        emit("[calibration]", values)
     return "\n".join(lines).rstrip() + "\n"
 
 

@@ -84,7 +84,7 @@ def _design_section(design, used) -> H.Section:
     rows.append(["PET cuts", f"{pet.cut_length_mm:g} mm cuts, {pet.gap_mm:g} mm gaps, clearance {pet.clearance_mm:g} mm"])
     rows.append(["ball", f"{design.ball.mass_g:g} g, radius {design.ball.radius_mm:g} mm"])
     body = (f"<p>{H.esc(design.description)}</p>" if design.description else "") + H.table(["parameter", "value"], rows)
-    body += f"<details><summary>Full design file as used</summary><pre>{H.esc(dump_design(used))}</pre></details>"
+    body += f"<details><summary>Full design file as used</summary><pre>{H.esc(dump_design(used, relative_to=design.source.parent if design.source else None))}</pre></details>"
     return H.Section("design", "Design", body)
 
 
