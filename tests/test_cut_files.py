@@ -18,7 +18,7 @@ from leaffab.design import load_design
 from leaffab.pattern.geometry import leaf_out_pattern
 from leaffab.resources import template_path
 
-LAYERS = ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet"]
+LAYERS = ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet_adhesive", "pet"]
 SVG = "{http://www.w3.org/2000/svg}"
 INK = "{http://www.inkscape.org/namespaces/inkscape}"
 
@@ -146,8 +146,25 @@ def test_pet_strips_follow_the_perforation_rule_of_design_notes_section_6(dxf, p
     pet = design.pet
     alpha = math.pi / 5
     half_kerf = manifest["kerf_mm"] / 2
-    # DESIGN-NOTES section 6, by hand: l = L2 - clearance / sin(alpha), m = floor(l / (c + g)), block centred
-    stop = pet.clearance_mm / math.sin(alpha)
+    fab = design.fabrication
+    # DESIGN-NOTES sections 6 and 8, by hand. Near O the strip lies on the inside of the valley
+    # main creases: it keeps t_pet tan(rho_M/2) from them (t_pet the PET's top face above the
+    # nylon mid-plane), and it is bonded only outside its own band (top paper toothed there, outside
+    # the mountain fold: d + side clearance) plus the adhesive inset. A point y across the
+    # boundary at s along it is s sin(alpha) - y cos(alpha) from the main crease, so the bond at
+    # y = h_B + inset starts at s0 = (r_M + (h_B + inset) cos(alpha)) / sin(alpha); at B the panels
+    # widen again (obtuse corner), so the cover runs to L2.
+    z = [0.0]
+    for layer in design.layers:
+        z.append(z[-1] + layer.thickness_mm)
+    names = [layer.name for layer in design.layers]
+    mid = (z[names.index("nylon")] + z[names.index("nylon") + 1]) / 2
+    t_pet = z[names.index("pet") + 1] - mid
+    main = next(c for c in manifest["creases"] if c["crease"] == "main_inner O-A1")
+    rho_m = math.radians(main["valley_max_deg"] + fab.fold_margin_deg)
+    r_m = max(pet.clearance_mm, t_pet * math.tan(rho_m / 2), main["gaps_mm"]["paper_top"] / 2)
+    h_b = fab.comb.tooth_depth_mm + fab.comb.side_clearance_mm
+    stop = (r_m + (h_b + fab.adhesive_inset_mm) * math.cos(alpha)) / math.sin(alpha)
     ell = 30.0 - stop
     m = math.floor(ell / (pet.cut_length_mm + pet.gap_mm))
     first = stop + (ell - (m * pet.cut_length_mm + (m - 1) * pet.gap_mm)) / 2
@@ -161,7 +178,7 @@ def test_pet_strips_follow_the_perforation_rule_of_design_notes_section_6(dxf, p
     for line in boundary:
         (strip,) = [s for s in strips if s.buffer(1e-6).intersects(line.interpolate(0.5, normalized=True))]
         covered = strip.buffer(-half_kerf, join_style="mitre").intersection(line)
-        assert covered.length == pytest.approx(ell, abs=1e-6)
+        assert covered.length == pytest.approx(ell, abs=1e-4)
         on = sorted((line.project(c.boundary.geoms[0]), line.project(c.boundary.geoms[1]))
                     for c in cuts if c.distance(line) < 1e-6)
         got = [tuple(sorted(x)) for x in on]

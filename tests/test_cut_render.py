@@ -12,7 +12,7 @@ import pytest
 from _cut_readback import cut_folder
 from leaffab.resources import template_path
 
-LAYERS = ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet"]
+LAYERS = ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet_adhesive", "pet"]
 DPI = 96.0
 
 

@@ -96,11 +96,20 @@ def test_fold_beyond_180_deg_names_crease_and_layer(tmp_path, capsys):
     assert "crease main_inner O-A1, layer paper_top" in err and "189.8 deg >= 180 deg" in err
 
 
-def test_comb_collision_across_the_hinge_names_crease_and_layers(tmp_path, capsys):
+def test_thicker_top_paper_gets_a_wider_set_back_and_still_cuts(tmp_path):
+    # With teeth on every layer a 1.2 mm top paper collided across the hinge; inside the valley
+    # folds it is now set back by t tan(rho_max/2) instead, t its far face above the hinge plane.
     data = _design()
     data["layers"][4]["thickness_mm"] = 1.2
-    err = _cut_error(tmp_path, capsys, data)
-    assert "crease main_inner O-A1, layer paper_top: collides with layer paper_bottom" in err
+    out = tmp_path / "out"
+    assert main(["cut", str(_write(tmp_path, data)), "-o", str(out)]) == 0
+    import json
+
+    crease = json.loads((out / "manifest.json").read_text())["creases"][0]
+    t = 0.025 / 2 + 0.15 + 1.2
+    rho = math.radians(crease["valley_max_deg"] + 10.0)
+    assert crease["crease"] == "main_inner O-A1"
+    assert crease["gaps_mm"]["paper_top"] == pytest.approx(2 * t * math.tan(rho / 2), abs=1e-3)
 
 
 def test_kerf_wider_than_a_feature_names_kerf_and_feature(tmp_path, capsys):
@@ -125,14 +134,22 @@ def test_unknown_format_is_refused(tmp_path, capsys):
     assert "--format dxf,pdf" in err
 
 
-def test_short_crease_without_room_for_two_teeth_names_it(tmp_path, capsys):
-    err = _cut_error(tmp_path, capsys, _design(**{"fabrication.comb.tooth_pitch_mm": 4.0}))
-    assert "crease sub A1-D1" in err and "tooth_pitch_mm 4" in err
+def test_crease_too_short_for_two_teeth_is_cut_plain_instead_of_refused(tmp_path):
+    # 12 mm pitch: the sub creases' clear stretch (about 20 mm between the bands at A and the free
+    # edge) holds one column, not two; they get no teeth (a plain gap on every layer), the
+    # 70 mm main creases keep theirs.
+    import json
+
+    out = tmp_path / "out"
+    data = _design(**{"fabrication.comb.tooth_pitch_mm": 12.0})
+    assert main(["cut", str(_write(tmp_path, data)), "-o", str(out)]) == 0
+    teeth = {c["crease"]: c["teeth"] for c in json.loads((out / "manifest.json").read_text())["creases"]}
+    assert teeth["sub A1-D1"] == 0 and teeth["main_inner O-A1"] > 0
 
 
 def test_cut_writes_only_the_requested_format(tmp_path):
     assert main(["cut", str(template_path("paper-prototype")), "-o", str(tmp_path), "--format", "svg"]) == 0
-    assert sorted(p.suffix for p in tmp_path.iterdir()) == [".json", ".md"] + [".svg"] * 6
+    assert sorted(p.suffix for p in tmp_path.iterdir()) == [".json", ".md"] + [".svg"] * 7
 
 
 def test_build_includes_the_cut_files(tmp_path):
@@ -174,10 +191,20 @@ def test_stack_without_pet_layer_cuts_when_no_crease_carries_pet(tmp_path):
     assert not (tmp_path / "out" / "pet.dxf").exists() and (tmp_path / "out" / "paper_top.dxf").exists()
 
 
-def test_pet_strip_over_the_teeth_of_a_neighbouring_crease_is_refused(tmp_path, capsys):
-    # Hand estimate on the prototype: main_inner O-A1's teeth start about 11 mm from O, where its
-    # 5.1 mm band clears the boundary band; there the far panel's 1.5 mm teeth come to about
-    # 11 sin 36 - 1.5 cos 36 = 5.3 mm from the boundary line O-B1, inside a 14 mm strip (7 mm
-    # either side) although the strip keeps 0.5 mm from the main_inner line itself.
-    err = _cut_error(tmp_path, capsys, _design(**{"pet.strip_width_mm": 14.0}))
-    assert "[pet] strip_width_mm 14" in err and "PET strip on boundary O-B" in err and "main_inner O-A" in err
+def test_wide_pet_strip_is_trimmed_off_the_neighbouring_crease_teeth_not_refused(tmp_path):
+    # A 14 mm strip (7 mm either side) used to reach over main_inner O-A1's teeth about 11 mm from O
+    # (11 sin 36 - 1.5 cos 36 = 5.3 mm from the boundary line). The strip now keeps out of the whole
+    # cut of the paper it lies on (tooth depth + gap), so it lies on its own two panels only.
+    import ezdxf
+    from shapely.geometry import Polygon
+
+    out = tmp_path / "out"
+    assert main(["cut", str(_write(tmp_path, _design(**{"pet.strip_width_mm": 14.0}))), "-o", str(out),
+                 "--kerf", "0"]) == 0
+    def pieces(name):
+        doc = ezdxf.readfile(out / f"{name}.dxf")
+        return [Polygon([p[:2] for p in e.get_points()]) for e in doc.modelspace().query("LWPOLYLINE")
+                if e.dxf.layer == "CUT"]
+    panels = pieces("paper_top")
+    for strip in pieces("pet"):
+        assert sum(strip.intersection(p).area > 1e-6 for p in panels) == 2

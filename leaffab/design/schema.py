@@ -249,6 +249,8 @@ SECTIONS: tuple[Section, ...] = (
             {"name": "nylon", "material": "nylon film", "thickness_mm": 0.025, "role": "hinge"},
             {"name": "adta", "material": "archival double tack adhesive", "thickness_mm": 0.15, "role": "adhesive"},
             {"name": "paper_top", "material": "construction paper", "thickness_mm": 0.5, "role": "panel"},
+            {"name": "pet_adhesive", "material": "3M 9471LE adhesive transfer tape", "thickness_mm": 0.058,
+             "role": "adhesive"},
             {"name": "pet", "material": "PET film", "thickness_mm": 0.25, "role": "stiffener"},
         ),
     ),

@@ -1,9 +1,12 @@
 """The PET perforation rule (DESIGN-NOTES section 6), shared by the energy model and the cut
 generator so that the geometry that is cut is the geometry that is modelled.
 
-A strip on a crease stops short of each end where the crease meets other creases, by
-``clearance / sin(theta)`` (theta the smallest angle to a neighbouring crease there); on the
-covered length ``l`` lie ``m = floor(l / (c + g))`` cuts of length c with bridges g between them,
+The covered length ``l`` is where the strip is across the crease and bonded on both sides
+(:func:`leaffab.fabrication.stiffener.pet_covers`, from the laminate's geometry). The older rule
+here, a strip stopping short of each end where the crease meets other creases by
+``clearance / sin(theta)`` (theta the smallest angle to a neighbouring crease there), is only an
+upper bound of it (:func:`crease_perforation`), used as the first guess of that computation. On
+the covered length ``l`` lie ``m = floor(l / (c + g))`` cuts of length c with bridges g between them,
 the block centred; ``w_eff = l - m c``. Lengths in mm.
 """
 
@@ -66,7 +69,22 @@ def perforate(
     >>> p.n_cuts, round(p.w_eff_mm, 4)
     (2, 27.1493)
     """
-    lo, hi = stop_start_mm, crease_length_mm - stop_end_mm
+    return perforate_span(crease_length_mm, (stop_start_mm, crease_length_mm - stop_end_mm),
+                          cut_length_mm=cut_length_mm, gap_mm=gap_mm, name=name)
+
+
+def perforate_span(crease_length_mm: float, span: tuple[float, float], *, cut_length_mm: float, gap_mm: float,
+                   name: str = "crease") -> Perforation:
+    """Lay out the cuts on the covered span ``(start, end)`` (mm along the crease): ``m =
+    floor(l / (c + g))`` cuts, the block of m cuts and m - 1 bridges centred on it.
+
+    Examples
+    --------
+    >>> p = perforate_span(30.0, (9.0, 26.0), cut_length_mm=1.0, gap_mm=11.5)
+    >>> p.n_cuts, p.cuts, p.w_eff_mm
+    (1, ((17.0, 18.0),), 16.0)
+    """
+    lo, hi = float(span[0]), float(span[1])
     covered = hi - lo
     if covered <= 0:
         raise LeaffabError(

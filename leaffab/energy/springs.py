@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from leaffab.energy.perforation import Perforation, crease_perforation
+from leaffab.energy.perforation import Perforation, crease_perforation, perforate_span
 from leaffab.errors import naming_design_file
 from leaffab.kinematics.miura import outer_angle, sub_angle
 
@@ -73,17 +73,33 @@ def springs_for(design, pattern=None, *, rest_main_deg: float | None = None,
     """The crease springs of ``design``.
 
     ``kappa`` gives k directly; ``kappa_per_width`` gives ``k = kappa_per_width * w_eff``, with
-    w_eff from the perforation rule on creases listed in ``[pet].creases``.
+    w_eff from the perforation rule on creases listed in ``[pet].creases``, laid out on the covered
+    length of the laminate as cut (:func:`leaffab.fabrication.plan.laminate_plan`, DESIGN-NOTES
+    section 6). Overridden rest angles do not re-cut the laminate: the covered length stays the
+    design's own.
     """
     with naming_design_file(design):
-        return _springs(design, pattern, rest_main_deg, rest_boundary_deg)
+        if pattern is None:
+            from leaffab.pattern import pattern_for
+
+            pattern = pattern_for(design)
+        spans = None
+        if design.pet.creases:
+            from leaffab.fabrication.plan import laminate_plan
+
+            spans = laminate_plan(design, pattern).spans
+        return springs_with_spans(design, pattern, spans, rest_main_deg=rest_main_deg,
+                                  rest_boundary_deg=rest_boundary_deg)
 
 
-def _springs(design, pattern, rest_main_deg, rest_boundary_deg) -> CreaseSprings:
-    if pattern is None:
-        from leaffab.pattern import pattern_for
+def springs_with_spans(design, pattern, spans: dict | None, *, rest_main_deg=None,
+                       rest_boundary_deg=None) -> CreaseSprings:
+    """The springs with the PET covered spans ``spans`` (pattern edge -> (start, end) mm);
+    ``None`` takes the upper-bound span of :func:`~leaffab.energy.perforation.crease_perforation`."""
+    return _springs(design, pattern, rest_main_deg, rest_boundary_deg, spans)
 
-        pattern = pattern_for(design)
+
+def _springs(design, pattern, rest_main_deg, rest_boundary_deg, spans=None) -> CreaseSprings:
     rest = rest_angles_rad(design, rest_main_deg=rest_main_deg, rest_boundary_deg=rest_boundary_deg)
     pet_roles = set(design.pet.creases)
     edges, roles, cells, ks, rests, widths = [], [], [], [], [], []
@@ -95,7 +111,11 @@ def _springs(design, pattern, rest_main_deg, rest_boundary_deg) -> CreaseSprings
         length = float(pattern.edge_lengths_mm[e])
         w = length
         if role in pet_roles:
-            perf = crease_perforation(pattern, e, design.pet)
+            if spans is None:
+                perf = crease_perforation(pattern, e, design.pet)
+            else:
+                perf = perforate_span(length, spans[e], cut_length_mm=design.pet.cut_length_mm,
+                                      gap_mm=design.pet.gap_mm, name=f"{role} crease {pattern.edges_cell[e]}")
             perforations[i] = perf
             w = perf.w_eff_mm
         spec = design.creases[_SECTION[role]]

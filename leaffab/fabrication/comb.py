@@ -1,5 +1,8 @@
 """Comb creases (DESIGN-NOTES section 8): along every crease the two panel edges of a paper layer
-interlock, so the panels cannot twist about the crease.
+outside the fold interlock, so the panels cannot twist about the crease; a paper layer inside the
+fold (at any point of the designed motion) gets a plain straight set-back instead, each panel
+``t tan(rho_max/2)`` back from the crease line, because a tooth past the hinge axis on the inside
+of the fold swings into the hinge plane and would carry the nylon with it.
 
 Across the crease (``y``, towards the left panel) the crease is cut in columns of
 ``tooth_pitch_mm`` along it. Columns alternate owner: in a left-owned column the left panel's tooth
@@ -19,7 +22,6 @@ from dataclasses import dataclass
 import shapely
 from shapely.geometry import Polygon
 
-from leaffab.errors import LeaffabError
 
 EPS_MM = 1e-4
 """Overlap given to touching cut rectangles so their union is one region whatever the rounding."""
@@ -35,7 +37,7 @@ class CombLayout:
 
     @property
     def n_columns(self) -> int:
-        return len(self.boundaries) - 1
+        return max(len(self.boundaries) - 1, 0)
 
 
 def state_edges(kind: str, gap_mm: float, depth_mm: float) -> tuple[float, float]:
@@ -81,31 +83,32 @@ def tooth_zone(frame, half_width_mm: float, others, outline: Polygon, *, clearan
 
 
 def comb_layout(frame, zone: tuple[float, float], *, pitch_mm: float) -> CombLayout:
-    """Columns of ``pitch_mm`` centred in ``zone``; at least two (one tooth per panel), else the
-    crease cannot be combed and that is an error naming it."""
+    """Columns of ``pitch_mm`` centred in ``zone``; at least two (one tooth per panel), else none:
+    where teeth do not fit the crease is a plain gap on every layer (``n_columns == 0``)."""
     z0, z1 = zone
     length = z1 - z0
     n = int(math.floor(length / pitch_mm + 1e-9)) if length > 0 else 0
     if n < 2:
-        raise LeaffabError(
-            f"crease {frame.label}: only {max(length, 0):.2f} mm of it is clear of the neighbouring creases' "
-            f"comb bands, too short for two teeth of [fabrication.comb].tooth_pitch_mm {pitch_mm:g}; "
-            "use a smaller tooth_pitch_mm or tooth_depth_mm"
-        )
+        return CombLayout((), zone)
     c0 = z0 + (length - n * pitch_mm) / 2
     return CombLayout(tuple(c0 + i * pitch_mm for i in range(n + 1)), zone)
 
 
 def column_kinds(layout: CombLayout) -> tuple[str, ...]:
-    """Kinds of the column sequence: plain, left, right, left, ..., plain."""
+    """Kinds of the column sequence: plain, left, right, left, ..., plain (just plain without teeth)."""
+    if layout.n_columns == 0:
+        return ("plain",)
     return ("plain",) + tuple("left" if i % 2 == 0 else "right" for i in range(layout.n_columns)) + ("plain",)
 
 
 def crease_cut(frame, layout: CombLayout, *, gap_mm: float, depth_mm: float, side_clearance_mm: float,
-               extend_start_mm: float, extend_end_mm: float) -> Polygon:
+               extend_start_mm: float, extend_end_mm: float, teeth: bool = True) -> Polygon:
     """The region a paper layer loses along one crease (pattern frame): gaps of every column and
-    the side slots where the owner changes. ``extend_*`` carry the cut past a free end so it
-    severs the layer there."""
+    the side slots where the owner changes; with ``teeth`` False (a layer inside the fold) one
+    straight set-back ``gap_mm`` wide. ``extend_*`` carry the cut past a free end so it severs the
+    layer there."""
+    if not teeth:
+        layout = CombLayout((), layout.s_range)
     kinds = column_kinds(layout)
     bounds = (-extend_start_mm,) + layout.boundaries + (frame.length_mm + extend_end_mm,)
     parts = []
@@ -127,9 +130,10 @@ def crease_cut(frame, layout: CombLayout, *, gap_mm: float, depth_mm: float, sid
     return shapely.union_all(parts)
 
 
-def band_half_width_mm(gaps: dict[str, float], depth_mm: float) -> float:
-    """Half-width of the crease band: tooth depth plus the widest paper-layer gap."""
-    return depth_mm + max(gaps.values())
+def band_half_width_mm(gaps: dict[str, float], toothed: dict[str, bool], depth_mm: float) -> float:
+    """Half-width of the crease band: tooth depth plus the gap on a toothed layer, half the
+    set-back gap on a plain one; the widest over the paper layers."""
+    return max(depth_mm + g if toothed[k] else g / 2 for k, g in gaps.items())
 
 
 __all__ = ["CombLayout", "band_half_width_mm", "column_kinds", "comb_layout", "crease_cut", "state_edges",

@@ -10,15 +10,8 @@ from shapely.geometry import Polygon
 
 from leaffab.errors import LeaffabError, naming_design_file
 from leaffab.fabrication.adhesive import adhesive_pieces, liner_layers, liner_strips
-from leaffab.fabrication.collision import check_crease
-from leaffab.fabrication.comb import (
-    band_half_width_mm,
-    comb_layout,
-    crease_cut,
-    tooth_zone,
-)
-from leaffab.fabrication.frames import crease_frames
-from leaffab.fabrication.gaps import layer_gap
+from leaffab.fabrication.collision import check_crease, pet_adhesive_names
+from leaffab.fabrication.comb import crease_cut
 from leaffab.fabrication.hinge import hinge_pieces
 from leaffab.fabrication.kerf import (
     check_features,
@@ -28,9 +21,7 @@ from leaffab.fabrication.kerf import (
     snap,
 )
 from leaffab.fabrication.marks import check_sheet, marks_for
-from leaffab.fabrication.motion import fold_ranges
 from leaffab.fabrication.panels import panel_pieces
-from leaffab.fabrication.stack import layer_stack
 from leaffab.fabrication.stiffener import check_bond, pet_strips
 
 
@@ -83,7 +74,7 @@ def fabricate(design, *, kerf_mm: float | None = None) -> Fabrication:
 
 
 def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
-    from leaffab.energy.springs import springs_for
+    from leaffab.fabrication.plan import laminate_plan
     from leaffab.pattern import pattern_for
 
     fab = design.fabrication
@@ -92,23 +83,10 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
     if not (kerf >= 0 and math.isfinite(kerf)):
         raise LeaffabError(f"--kerf {kerf_mm}: expected a kerf width >= 0 mm")
     pattern = pattern_for(design)
-    springs = springs_for(design, pattern)
-    frames = crease_frames(pattern, springs)
-    stack = layer_stack(design)
-    ranges = fold_ranges(design, springs)
-    margin = math.radians(fab.fold_margin_deg)
-    panel_layers = [s for s in stack if s.role == "panel"]
-
-    gaps, half_widths = {}, {}
-    for f in frames:
-        gaps[f.crease] = {
-            s.name: layer_gap(crease=f.label, layer=s, valley_max_rad=float(ranges.valley_max_rad[f.crease]),
-                              mountain_max_rad=float(ranges.mountain_max_rad[f.crease]), margin_rad=margin,
-                              clearance_mm=comb.side_clearance_mm)
-            for s in panel_layers
-        }
-        half_widths[f.crease] = band_half_width_mm({k: g.gap_mm for k, g in gaps[f.crease].items()},
-                                                   comb.tooth_depth_mm)
+    lam = laminate_plan(design, pattern)
+    plan, springs = lam.plan, lam.springs
+    frames, stack, ranges = plan.frames, plan.stack, plan.ranges
+    gaps, half_widths, layouts = plan.gaps, plan.half_widths, plan.layouts
 
     # Before any geometry: a tooth narrower than the kerf (or than nothing) is refused at once,
     # where building the comb first would take minutes for a pitch of a few micrometres.
@@ -116,48 +94,50 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
                    pet=design.pet, has_cuts=any(p.n_cuts for p in springs.perforations.values()))
 
     checked = set()
+    pet_creases = {f.crease for f in frames if f.role in design.pet.creases}
     for f in frames:
-        v, m = float(ranges.valley_max_rad[f.crease]), float(ranges.mountain_max_rad[f.crease])
-        v_range, m_range = (v + margin if v > 0 else 0.0), (m + margin if m > 0 else 0.0)
+        v_range, m_range = plan.range_rad(f.crease)
         g = {k: lg.gap_mm for k, lg in gaps[f.crease].items()}
-        key = (tuple(sorted((k, round(x, 9)) for k, x in g.items())), round(v_range, 9), round(m_range, 9))
+        carries = f.crease in pet_creases
+        adhesive_edge = half_widths[f.crease] + fab.adhesive_inset_mm
+        pet_edge = adhesive_edge if carries else plan.pet_keepout[f.crease]
+        toothed = plan.toothed[f.crease]
+        key = (tuple(sorted((k, round(x, 9), toothed[k]) for k, x in g.items())), round(v_range, 9),
+               round(m_range, 9), round(adhesive_edge, 9), round(pet_edge, 9), carries)
         if key in checked:
             continue
-        check_crease(label=f.label, layers=stack, gaps=g, depth_mm=comb.tooth_depth_mm,
-                     adhesive_edge_mm=half_widths[f.crease] + fab.adhesive_inset_mm,
-                     valley_rad=v_range, mountain_rad=m_range)
+        check_crease(label=f.label, layers=stack, gaps=g, depth_mm=comb.tooth_depth_mm, adhesive_edge_mm=adhesive_edge,
+                     valley_rad=v_range, mountain_rad=m_range, toothed=toothed, pet_edge_mm=pet_edge,
+                     carries_pet=carries)
         checked.add(key)
 
-    faces = pattern.panel_polygons()
-    from shapely import union_all
-
-    outline = union_all(faces)
-    if not isinstance(outline, Polygon):
-        raise AssertionError("the leaf outline is not one polygon")
+    faces = list(plan.faces)
+    outline = plan.outline
 
     degree: dict[int, int] = {}
     for f in frames:
         for vtx in f.vertices:
             degree[vtx] = degree.get(vtx, 0) + 1
-    layouts = {}
-    for f in frames:
-        others = [(o, half_widths[o.crease]) for o in frames if o.crease != f.crease]
-        zone = tooth_zone(f, half_widths[f.crease], others, outline, clearance_mm=comb.side_clearance_mm)
-        layouts[f.crease] = comb_layout(f, zone, pitch_mm=comb.tooth_pitch_mm)
 
     extend = {f.crease: tuple(half_widths[f.crease] + 2.0 if degree[v] == 1 else 0.0 for v in f.vertices)
               for f in frames}
-    strips = pet_strips(frames, springs.perforations, design.pet, outline)
+    strips = pet_strips(plan, lam.covers, springs.perforations)
     liners = liner_layers(stack)
+    pet_glue = pet_adhesive_names(stack)
     nominal = []
     for s in stack:
         if s.role == "panel":
             cuts = [crease_cut(f, layouts[f.crease], gap_mm=gaps[f.crease][s.name].gap_mm,
                                depth_mm=comb.tooth_depth_mm, side_clearance_mm=comb.side_clearance_mm,
-                               extend_start_mm=extend[f.crease][0], extend_end_mm=extend[f.crease][1])
+                               extend_start_mm=extend[f.crease][0], extend_end_mm=extend[f.crease][1],
+                               teeth=plan.toothed[f.crease][s.name])
                     for f in frames]
             pieces = panel_pieces(s.name, outline, faces, cuts)
             nominal.append(LayerCut(s, pieces, tuple(f"panel {i + 1}" for i in range(len(pieces)))))
+        elif s.role == "adhesive" and s.name in pet_glue:
+            nominal.append(LayerCut(s, tuple(b for st in strips for b in st.bonds),
+                                    tuple(f"adhesive of the PET strip on {st.frame.label}, {side} side"
+                                          for st in strips for side in ("left", "right")[:len(st.bonds)])))
         elif s.role == "adhesive":
             pieces = adhesive_pieces(s.name, faces, outline, frames, half_widths, inset_mm=fab.adhesive_inset_mm,
                                      extend=extend)

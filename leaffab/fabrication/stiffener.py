@@ -1,11 +1,11 @@
 """Stiffener layers (role ``stiffener``): one PET strip per crease listed in ``[pet].creases``
-(DESIGN-NOTES section 6).
+(DESIGN-NOTES sections 6 and 8), bonded by an adhesive layer of its own (the adhesive directly
+under the stiffener layer).
 
-The strip covers exactly the covered length of the shared perforation rule
-(:func:`leaffab.energy.perforation.crease_perforation`, the same one the energy model uses), is
-``strip_width_mm`` wide across the crease, and is trimmed so it keeps ``clearance_mm`` from every
-other crease (which tapers it towards a vertex the crease shares with others). The cuts are straight
-lines on the crease line at the rule's positions.
+:func:`pet_covers` finds where a strip can lie and over which stretch ``l`` of its crease it is
+across the crease and bonded on both sides; the energy model
+(:func:`leaffab.energy.springs.springs_for`) and the cut files both take ``l`` from it. The cuts are
+straight lines on the crease line at the perforation rule's positions.
 """
 
 from __future__ import annotations
@@ -23,30 +23,104 @@ from leaffab.energy.perforation import Perforation
 
 @dataclass(frozen=True, eq=False)
 class PetStrip:
+    """One PET strip: its crease, perforation, outline, cut lines and the pieces of its own
+    adhesive (``bonds``, on both sides of the crease, outside the crease's band)."""
+
     frame: object
     perforation: Perforation
     strip: Polygon
     cuts: tuple[tuple[tuple[float, float], tuple[float, float]], ...]
+    bonds: tuple[Polygon, ...] = ()
 
 
-def pet_strips(frames, perforations: dict[int, Perforation], pet, outline: Polygon) -> tuple[PetStrip, ...]:
-    """One :class:`PetStrip` per PET crease, in crease order."""
-    out = []
-    for f in frames:
-        if f.crease not in perforations:
+@dataclass(frozen=True, eq=False)
+class PetCover:
+    """Where a PET strip can lie on its crease and where it bends with it (DESIGN-NOTES
+    section 6): ``region`` is the strip before trimming, ``bonds`` its adhesive on the left and
+    right of the crease, ``span`` the (start, end) along the crease, in mm, over which it is
+    across the crease line and bonded on both sides: the covered length ``l = end - start``."""
+
+    frame: object
+    region: Polygon
+    bonds: tuple[Polygon, Polygon]
+    span: tuple[float, float]
+
+
+def _largest(geom):
+    parts = [p for p in getattr(geom, "geoms", [geom]) if isinstance(p, Polygon) and p.area > 1e-9]
+    return max(parts, key=lambda p: p.area) if parts else None
+
+
+def _s_range(frame, geom) -> tuple[float, float]:
+    s = frame.s_of(shapely.get_coordinates(geom))
+    return float(s.min()), float(s.max())
+
+
+def pet_covers(plan) -> dict[int, PetCover]:
+    """Crease -> :class:`PetCover` for every crease whose role is in ``[pet].creases``.
+
+    The strip, ``strip_width_mm`` wide, stays inside the leaf and keeps ``plan.pet_keepout`` from
+    every other crease line: the PET clearance, the cut of the paper it lies on (so it hangs over
+    no bare nylon) and, where it lies on the inside of that crease's fold, that crease's thickness
+    rule. Its adhesive keeps out of every crease band (its own included) and
+    ``adhesive_inset_mm`` from the band edges and the leaf's free edges. This is the one
+    computation of the covered length: the cut files and the crease springs both use it.
+    """
+    design = plan.design
+    pet, inset = design.pet, design.fabrication.adhesive_inset_mm
+    roles = set(pet.creases)
+    inner = plan.outline.buffer(-inset, join_style="mitre") if inset > 0 else plan.outline
+    bands = shapely.union_all([f.rect(0.0, f.length_mm, -(plan.half_widths[f.crease] + inset),
+                                      plan.half_widths[f.crease] + inset) for f in plan.frames])
+    out = {}
+    for f in plan.frames:
+        if f.role not in roles:
             continue
-        perf = perforations[f.crease]
-        s0, s1 = perf.covered
         w = pet.strip_width_mm / 2
-        keep_out = shapely.union_all([g.line.buffer(pet.clearance_mm) for g in frames if g.crease != f.crease])
-        strip = f.rect(s0, s1, -w, w).intersection(outline).difference(keep_out)
-        parts = [p for p in getattr(strip, "geoms", [strip]) if p.area > 0]
-        on_crease = [p for p in parts if p.buffer(1e-9).intersects(f.line)]
-        strip = max(on_crease, key=lambda p: p.area)
+        keep_out = shapely.union_all([g.line.buffer(plan.pet_keepout[g.crease], quad_segs=16)
+                                      for g in plan.frames if g.crease != f.crease])
+        region = f.rect(0.0, f.length_mm, -w, w).intersection(plan.outline).difference(keep_out)
+        parts = [p for p in getattr(region, "geoms", [region]) if p.area > 0 and p.buffer(1e-9).intersects(f.line)]
+        if not parts:
+            raise LeaffabError(_no_cover(f, pet, plan))
+        region = max(parts, key=lambda p: p.area)
+        glue = region.intersection(inner).difference(bands)
+        left = _largest(glue.intersection(f.rect(0.0, f.length_mm, 0.0, w + 1.0)))
+        right = _largest(glue.intersection(f.rect(0.0, f.length_mm, -w - 1.0, 0.0)))
+        across = region.intersection(f.line)
+        if left is None or right is None or across.is_empty:
+            raise LeaffabError(_no_cover(f, pet, plan))
+        (a0, a1), (b0, b1), (c0, c1) = _s_range(f, left), _s_range(f, right), _s_range(f, across)
+        s0, s1 = max(a0, b0, c0), min(a1, b1, c1)
+        if s1 - s0 <= 0:
+            raise LeaffabError(_no_cover(f, pet, plan))
+        out[f.crease] = PetCover(f, region, (left, right), (s0, s1))
+    return out
+
+
+def _no_cover(frame, pet, plan) -> str:
+    return (f"crease {frame.label}: no stretch of its PET strip ([pet] strip_width_mm {pet.strip_width_mm:g}) is "
+            f"bonded on both sides outside its {plan.half_widths[frame.crease]:.2f} mm crease band and clear of the "
+            "neighbouring creases; use a wider strip_width_mm or take this crease role out of [pet].creases")
+
+
+def pet_strips(plan, covers: dict[int, PetCover], perforations: dict[int, Perforation]) -> tuple[PetStrip, ...]:
+    """One :class:`PetStrip` per PET crease, in crease order: the cover region trimmed to the
+    covered span (PET beyond it would not bend with the crease), perforated by the shared rule."""
+    out = []
+    for f in plan.frames:
+        if f.crease not in covers:
+            continue
+        cov, perf = covers[f.crease], perforations[f.crease]
+        s0, s1 = cov.span
+        w = plan.design.pet.strip_width_mm / 2 + 1.0
+        keep = f.rect(s0, s1, -w, w)
+        strip = _largest(cov.region.intersection(keep))
+        bonds = tuple(b for b in (_largest(c.intersection(keep)) for c in cov.bonds) if b is not None)
         cuts = tuple((tuple(map(float, f.to_global(a, 0.0))), tuple(map(float, f.to_global(b, 0.0))))
                      for a, b in perf.cuts)
-        out.append(PetStrip(f, perf, strip, cuts))
-    _check_apart(out, pet)
+        out.append(PetStrip(f, perf, strip, cuts, bonds))
+    _check_apart(out, plan.design.pet)
     return tuple(out)
 
 
