@@ -75,9 +75,15 @@ def test_threshold_with_stiff_main_and_sub_creases_is_the_barrier_over_mg(rest):
 
 
 def test_paper_prototype_gives_the_design_notes_sanity_figure():
+    # boundary-only stiffness: dE_g = n/2 k_B rest^2 (DESIGN-NOTES section 6), k_B = 0.76 w_eff
+    from _hand import prototype_w_eff_mm
+
     pred = predict(load_design(template_path("paper-prototype")))
-    assert pred.threshold_height_m == pytest.approx(0.370, abs=0.0015)
-    assert pred.pet_w_eff_mm == pytest.approx([30 - 0.5 / math.sin(math.pi / 5) - 2.0] * 5)
+    w = prototype_w_eff_mm()
+    h = 5 / 2 * 0.76 * w * math.radians(71.8) ** 2 / 1000 / (0.0223 * G_M_PER_S2)
+    assert pred.threshold_height_m == pytest.approx(h, rel=1e-6)
+    assert 0.28 < h < 0.30  # was 0.370 m with the upper-bound covered length 29.15 mm
+    assert pred.pet_w_eff_mm == pytest.approx([w] * 5, abs=1e-6)
     assert pred.xi == pytest.approx(0.0, abs=1e-12)  # boundary-only: both minima at E = 0
     assert pred.open_psi_deg == pytest.approx(-35.9) and pred.closed_psi_deg == pytest.approx(35.9)
 

@@ -51,7 +51,7 @@ def test_report_states_the_threshold_and_interval_of_predict(report, run_cli):
     assert f"95 % interval {lo * 1000:.1f} mm to {hi * 1000:.1f} mm" in html
     side = json.loads((report / "report.json").read_text())
     assert side["prediction"]["threshold_height_m"] == pytest.approx(pred["threshold_height_m"], rel=1e-12)
-    # The paper's own 360 mm grasp sits just below the predicted 370 mm: 4 of the 5 trials agree.
+    # Predicted h* about 293 mm: the 300 mm no-trigger disagrees, the 360 mm grasp agrees; 4 of 5.
     assert side["drops"] == {"agree": 4, "trials": 5, "file": str(report / "drops.csv")}
     assert "4 of 5 drop trials agree with the prediction" in html
     for section in ("Crease pattern", "Laser-cut layers", "Crease calibration", "Energy landscape", "Drop threshold",
@@ -90,13 +90,23 @@ def test_build_with_the_bundled_defaults_writes_every_output_from_any_folder(tmp
                        cwd=tmp_path, env={**os.environ, "PYTHONPATH": ""})
     assert r.returncode == 0, r.stderr
     names = {p.name for p in out.iterdir()}
-    layers = ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet"]
+    layers = ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet_adhesive", "pet"]
     expected = {"pattern.fold", "pattern.svg", "manifest.json", "assembly.md", "calibration.json", "calibration.svg",
                 "prediction.json", "report.html", "report.json"} | {f"{l}.{x}" for l in layers for x in ("dxf", "svg")}
     assert names == expected
     pred = json.loads((out / "prediction.json").read_text())
-    assert pred["threshold_height_m"] == pytest.approx(0.3705, abs=0.002)
     cal = json.loads((out / "calibration.json").read_text())
+    # by hand (DESIGN-NOTES section 6): dE_g = n/2 k_B rest^2, k_B = kappa w_eff, w_eff on the covered
+    # length of the laminate as cut with the calibrated rest angle (tests/_hand.py)
+    import math
+
+    from _hand import prototype_covered_length_mm
+
+    rest = cal["rest_angle"]["value"]
+    ell = prototype_covered_length_mm(rest)
+    w = ell - math.floor(ell / 12.5)
+    h = 2.5 * cal["kappa_per_width"]["value"] * w * math.radians(rest) ** 2 / 1000 / (0.0223 * 9.80665)
+    assert pred["threshold_height_m"] == pytest.approx(h, rel=1e-6)
     assert cal["kappa_per_width"]["value"] == pytest.approx(0.76, rel=0.01)
     assert r.stdout.count("\n") == len(expected) and r.stderr == ""  # not a terminal: no progress lines
 

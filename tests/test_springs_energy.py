@@ -16,26 +16,30 @@ from leaffab.pattern import pattern_for
 
 
 def test_prototype_boundary_stiffness_by_hand(prototype):
-    # L2 = 30 mm, strip stops 0.5 / sin(36 deg) short of O, free at B; 1 mm cuts, 11.5 mm bridges
-    stop = 0.5 / math.sin(math.radians(36))
-    covered = 30.0 - stop  # 29.1493 mm
-    m = math.floor(covered / 12.5)  # 2 cuts
-    assert m == 2
-    w = covered - 2 * 1.0  # 27.1493 mm
-    k_B = 0.76 * w  # 20.6335 N mm/rad
-    assert k_B == pytest.approx(20.6335, abs=1e-4)
+    # DESIGN-NOTES section 6: the covered length is where the strip is across the boundary crease
+    # and bonded on both sides (tests/_hand.py, about 22.46 mm, not the 29.15 mm upper bound
+    # L2 - clearance / sin(alpha)); 1 mm cuts, 11.5 mm bridges
+    from _hand import prototype_covered_length_mm
+
+    covered = prototype_covered_length_mm()
+    stop = 30.0 - covered
+    assert covered < 30.0 - 0.5 / math.sin(math.radians(36))
+    m = math.floor(covered / 12.5)  # 1 cut
+    assert m == 1
+    w = covered - m * 1.0
+    k_B = 0.76 * w
 
     s = springs_for(prototype)
     b = s.mask("boundary")
     assert b.sum() == 5 and len(s.roles) == 25
-    assert s.w_eff_mm[b] == pytest.approx(np.full(5, w), abs=1e-12)
-    assert s.k_Nmm_per_rad[b] == pytest.approx(np.full(5, k_B), abs=1e-12)
+    assert s.w_eff_mm[b] == pytest.approx(np.full(5, w), abs=1e-6)
+    assert s.k_Nmm_per_rad[b] == pytest.approx(np.full(5, k_B), abs=1e-6)
     assert np.all(s.k_Nmm_per_rad[~b] == 0.0)
     assert s.rest_rad[b] == pytest.approx(np.full(5, math.radians(-71.8)))
-    # the block of 2 cuts and 1 bridge (13.5 mm) is centred on the covered part
+    # the one cut is centred on the covered part
     perf = s.perforations[int(np.flatnonzero(b)[0])]
-    first = stop + (covered - 13.5) / 2
-    assert np.array(perf.cuts) == pytest.approx(np.array([[first, first + 1.0], [first + 12.5, first + 13.5]]), abs=1e-12)
+    first = stop + (covered - 1.0) / 2
+    assert np.array(perf.cuts) == pytest.approx(np.array([[first, first + 1.0]]), abs=1e-6)
 
 
 def test_inner_main_pet_strip_stops_at_both_ends(prototype):
