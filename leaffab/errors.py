@@ -26,4 +26,6 @@ def naming_design_file(design):
         msg = str(exc)
         if source is None or msg.startswith(("--", str(source))):
             raise
-        raise LeaffabError(f"{source}: {msg}") from None
+        named = LeaffabError(f"{source}: {msg}")
+        named.__dict__.update(exc.__dict__)  # keep what the raiser attached (a suggested change)
+        raise named from None

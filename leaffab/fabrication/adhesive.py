@@ -36,7 +36,17 @@ def adhesive_pieces(layer_name: str, faces: list[Polygon], outline: Polygon, fra
         piece = face.intersection(inner).difference(bands)
         parts = sorted((p for p in getattr(piece, "geoms", [piece]) if p.area > 0), key=lambda p: -p.area)
         if not parts:
-            raise LeaffabError(f"layer {layer_name}: panel {i + 1} has no room for adhesive outside the crease bands")
+            from leaffab.fabrication.refusal import Change, Refusal
+
+            near = sorted(f.label for f in frames if i in (f.left_face, f.right_face))
+            widest = max((f for f in frames if i in (f.left_face, f.right_face)), key=lambda f: half_widths[f.crease])
+            raise Refusal(
+                f"layer {layer_name}: the panel between creases {', '.join(near)} has no room for adhesive outside "
+                f"their bands (widest: {widest.label}, {half_widths[widest.crease]:.2f} mm either side of the line, "
+                f"plus the {inset_mm:g} mm inset)",
+                [Change("fabrication.comb", "tooth_depth_mm", v) for v in (1.0, 0.5)]
+                + [Change("fabrication", "adhesive_inset_mm", v) for v in (0.25,)],
+            )
         if sum(p.area for p in parts[1:]) > 0.01 * parts[0].area:
             raise LeaffabError(f"layer {layer_name}: the crease bands split the adhesive of panel {i + 1} in parts")
         out.append(parts[0])

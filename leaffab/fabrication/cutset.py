@@ -69,8 +69,13 @@ def fabricate(design, *, kerf_mm: float | None = None) -> Fabrication:
     file and the crease and layer where the comb cannot be collision-free, the feature the kerf
     would erase, or the sheet size the part needs.
     """
+    from leaffab.fabrication.refusal import Refusal, with_suggestion
+
     with naming_design_file(design):
-        return _fabricate(design, kerf_mm=kerf_mm)
+        try:
+            return _fabricate(design, kerf_mm=kerf_mm)
+        except Refusal as exc:
+            raise with_suggestion(exc, design, lambda d: _fabricate(d, kerf_mm=kerf_mm)) from None
 
 
 def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:

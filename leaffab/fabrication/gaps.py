@@ -40,10 +40,17 @@ def layer_gap(*, crease: str, layer, valley_max_rad: float, mountain_max_rad: fl
             continue
         angle = rho + margin_rad
         if angle >= math.pi:
-            raise LeaffabError(
-                f"crease {crease}, layer {layer.name}: the {side} fold reaches {math.degrees(rho):.1f} deg, "
-                f"plus [fabrication].fold_margin_deg {math.degrees(margin_rad):g} that is "
-                f"{math.degrees(angle):.1f} deg >= 180 deg; no gap 2 t tan(rho/2) keeps the panels apart"
+            from leaffab.fabrication.refusal import Change, Refusal
+
+            rho_deg, margin_deg = math.degrees(rho), math.degrees(margin_rad)
+            raise Refusal(
+                f"crease {crease}, layer {layer.name} ({t:.3f} mm from the hinge plane, inside the fold): the designed "
+                f"{side} fold reaches {rho_deg:.1f} deg, plus [fabrication].fold_margin_deg {margin_deg:g} that is "
+                f"{math.degrees(angle):.1f} deg >= 180 deg, where no set-back 2 t tan(rho/2) keeps the panels apart; "
+                f"with this margin the thickness rule holds only below {180.0 - margin_deg:.1f} deg",
+                [Change("fabrication", "fold_margin_deg", float(m))
+                 for m in sorted({int(math.floor(179.0 - rho_deg)), 20, 10, 5, 2, 0}, reverse=True)
+                 if 0 <= m < margin_deg and m + rho_deg < 180.0],
             )
         return LayerGap(max(clearance_mm, thickness_gap_mm(t, angle)), side, t, angle)
     return LayerGap(clearance_mm, None, None, 0.0)

@@ -36,6 +36,7 @@ class CreasePlan:
     half_widths: dict   # crease -> band half-width (mm)
     layouts: dict       # crease -> CombLayout
     pet_keepout: dict   # crease -> distance (mm) a PET strip of another crease keeps from its line
+    under_cut_mm: dict  # crease -> half-width of the cut of the paper layer the PET lies on
 
     def range_rad(self, crease: int) -> tuple[float, float]:
         """(valley, mountain) fold range of ``crease`` including the fold margin; 0 for a side it
@@ -105,10 +106,11 @@ def crease_plan(design, pattern, springs) -> CreasePlan:
 
     pet = _pet_layer(stack)
     under = _under_pet(stack)
-    keep = {}
+    keep, under_cut = {}, {}
     for f in frames:
         lg = gaps[f.crease][under.name]
         cut_half = comb.tooth_depth_mm + lg.gap_mm if toothed[f.crease][under.name] else lg.gap_mm / 2
+        under_cut[f.crease] = cut_half
         r = max(design.pet.clearance_mm, cut_half)
         if pet is not None:
             for side, rho in zip(("valley", "mountain"), _ranges_with_margin(ranges, f.crease, margin)):
@@ -118,7 +120,7 @@ def crease_plan(design, pattern, springs) -> CreasePlan:
                     r = max(r, thickness_gap_mm(t, rho) / 2)
         keep[f.crease] = r
     return CreasePlan(design, pattern, springs, frames, stack, ranges, outline, faces, gaps, toothed, half_widths,
-                      layouts, keep)
+                      layouts, keep, under_cut)
 
 
 def _ranges_with_margin(ranges, crease: int, margin: float) -> tuple[float, float]:

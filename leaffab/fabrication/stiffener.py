@@ -17,6 +17,7 @@ from shapely import STRtree
 from shapely.geometry import Polygon
 
 from leaffab.errors import LeaffabError
+from leaffab.fabrication.refusal import Refusal
 
 from leaffab.energy.perforation import Perforation
 
@@ -62,16 +63,15 @@ def pet_covers(plan) -> dict[int, PetCover]:
     The strip, ``strip_width_mm`` wide, stays inside the leaf and keeps ``plan.pet_keepout`` from
     every other crease line: the PET clearance, the cut of the paper it lies on (so it hangs over
     no bare nylon) and, where it lies on the inside of that crease's fold, that crease's thickness
-    rule. Its adhesive keeps out of every crease band (its own included) and
-    ``adhesive_inset_mm`` from the band edges and the leaf's free edges. This is the one
+    rule. Its adhesive keeps out of its own crease's band plus ``adhesive_inset_mm``, and the
+    inset from the cut of the paper under it along every other crease and from the leaf's free
+    edges. This is the one
     computation of the covered length: the cut files and the crease springs both use it.
     """
     design = plan.design
     pet, inset = design.pet, design.fabrication.adhesive_inset_mm
     roles = set(pet.creases)
     inner = plan.outline.buffer(-inset, join_style="mitre") if inset > 0 else plan.outline
-    bands = shapely.union_all([f.rect(0.0, f.length_mm, -(plan.half_widths[f.crease] + inset),
-                                      plan.half_widths[f.crease] + inset) for f in plan.frames])
     out = {}
     for f in plan.frames:
         if f.role not in roles:
@@ -82,26 +82,78 @@ def pet_covers(plan) -> dict[int, PetCover]:
         region = f.rect(0.0, f.length_mm, -w, w).intersection(plan.outline).difference(keep_out)
         parts = [p for p in getattr(region, "geoms", [region]) if p.area > 0 and p.buffer(1e-9).intersects(f.line)]
         if not parts:
-            raise LeaffabError(_no_cover(f, pet, plan))
+            raise _no_cover(f, pet, plan)
         region = max(parts, key=lambda p: p.area)
-        glue = region.intersection(inner).difference(bands)
+        # The PET's adhesive lies on the paper under the PET, never on the nylon: it keeps out of
+        # its own crease's whole band (the strip bends freely across it) and the inset from the
+        # cut of that paper along every other crease.
+        h = plan.half_widths[f.crease] + inset
+        off = shapely.union_all([f.rect(-1.0, f.length_mm + 1.0, -h, h)] + [
+            g.line.buffer(max(plan.pet_keepout[g.crease], plan.under_cut_mm[g.crease] + inset), quad_segs=16)
+            for g in plan.frames if g.crease != f.crease])
+        # make_valid: the difference can leave a bow-tie ring where band edges meet the inset
+        # outline at a vertex, and a bow-tie intersects nothing
+        glue = shapely.make_valid(region.intersection(inner).difference(off))
         left = _largest(glue.intersection(f.rect(0.0, f.length_mm, 0.0, w + 1.0)))
         right = _largest(glue.intersection(f.rect(0.0, f.length_mm, -w - 1.0, 0.0)))
         across = region.intersection(f.line)
         if left is None or right is None or across.is_empty:
-            raise LeaffabError(_no_cover(f, pet, plan))
+            raise _no_cover(f, pet, plan)
         (a0, a1), (b0, b1), (c0, c1) = _s_range(f, left), _s_range(f, right), _s_range(f, across)
         s0, s1 = max(a0, b0, c0), min(a1, b1, c1)
         if s1 - s0 <= 0:
-            raise LeaffabError(_no_cover(f, pet, plan))
+            raise _no_cover(f, pet, plan)
         out[f.crease] = PetCover(f, region, (left, right), (s0, s1))
     return out
 
 
-def _no_cover(frame, pet, plan) -> str:
-    return (f"crease {frame.label}: no stretch of its PET strip ([pet] strip_width_mm {pet.strip_width_mm:g}) is "
-            f"bonded on both sides outside its {plan.half_widths[frame.crease]:.2f} mm crease band and clear of the "
-            "neighbouring creases; use a wider strip_width_mm or take this crease role out of [pet].creases")
+def _no_cover(frame, pet, plan) -> Refusal:
+    """Why a PET strip has no stretch bonded on both sides, naming the neighbouring crease, angle
+    and thickness that push it off, with longer sub/boundary creases or a wider strip to try."""
+    import math
+
+    from leaffab.fabrication.refusal import Change
+
+    d = plan.design
+    inset = d.fabrication.adhesive_inset_mm
+    y_bond = plan.half_widths[frame.crease] + inset
+
+    def blocks_until(g) -> float:
+        # a neighbour at angle theta from this crease at their shared vertex keeps the bond at
+        # y_bond off until s = (r + y_bond cos(theta)) / sin(theta) from that vertex
+        shared = (set(g.vertices) & set(frame.vertices)).pop()
+        u = frame.u if shared == frame.vertices[0] else -frame.u
+        w = g.u if shared == g.vertices[0] else -g.u
+        theta = math.acos(max(-1.0, min(1.0, float(u @ w))))
+        if theta >= math.pi / 2:
+            return 0.0
+        r = max(plan.pet_keepout[g.crease], plan.under_cut_mm[g.crease] + inset)
+        return (r + y_bond * math.cos(theta)) / math.sin(theta)
+
+    near = [g for g in plan.frames if g.crease != frame.crease and set(g.vertices) & set(frame.vertices)]
+    worst = max(near, key=blocks_until, default=None)
+    why = ""
+    if worst is not None:
+        v, m = plan.range_rad(worst.crease)
+        pet_layer = next(s for s in plan.stack if s.role == "stiffener")
+        side = "valley" if v > 0 else "mountain"
+        t = pet_layer.inside_distance_mm(side)
+        angle = v if v > 0 else m
+        thick = (f"the PET (far face {t:.3f} mm from the hinge plane, inside that fold) must keep "
+                 if t is not None else "the PET must keep ")
+        why = (f": {thick}{plan.pet_keepout[worst.crease]:.2f} mm from {worst.label}, which folds to "
+               f"{math.degrees(angle):.1f} deg incl. margin, and is bonded only beyond its own "
+               f"{plan.half_widths[frame.crease]:.2f} mm band plus the {inset:g} mm inset, so its bond on both sides "
+               f"could start only {blocks_until(worst):.1f} mm from the vertex")
+    L1, L2 = d.pattern.L1_mm, d.pattern.L2_mm
+    candidates = [Change("pattern", "L2_mm", round(L2 * f, 1)) for f in (1.25, 1.5, 1.75, 2.0, 2.5)
+                  if L2 * f < 0.95 * L1]
+    candidates += [Change("pet", "strip_width_mm", pet.strip_width_mm * f) for f in (1.5, 2.0)]
+    return Refusal(
+        f"crease {frame.label}: no stretch of its PET strip ([pet] strip_width_mm {pet.strip_width_mm:g}) is bonded on "
+        f"both sides of the crease{why}, on a {frame.length_mm:.1f} mm crease",
+        candidates,
+    )
 
 
 def pet_strips(plan, covers: dict[int, PetCover], perforations: dict[int, Perforation]) -> tuple[PetStrip, ...]:
