@@ -40,6 +40,9 @@ def assembly_markdown(fab) -> str:
             steps.append(f"Cut `{n}` ({f}): the `CUT` pieces through adhesive and liner, the `LINER` strips through "
                          "the top liner only. Lay it on the hinge, then peel its top liner everywhere except the "
                          "`LINER` strips along the creases.")
+        elif s.role == "adhesive" and any(a.role == "stiffener" and a.index == s.index + 1 for a in stack):
+            steps.append(f"Cut `{n}` ({f}): the PET strips' own adhesive, two pieces per strip, one each side of its "
+                         "crease and outside that crease's band; transfer them onto the top paper on the pins.")
         elif s.role == "adhesive":
             steps.append(f"Cut `{n}` ({f}): one adhesive piece per panel, clear of every crease band. Transfer it "
                          "onto the panels below on the pins and press.")
@@ -52,8 +55,8 @@ def assembly_markdown(fab) -> str:
                              "hinge folds freely.")
         elif s.role == "stiffener":
             steps.append(f"Cut `{n}` ({f}): one strip per PET crease with its perforation cuts. Centre each strip "
-                         "on its crease (cuts on the crease line) and bond it only outside the crease band, so it "
-                         "bends freely across the band.")
+                         "on its crease (cuts on the crease line) onto its two adhesive pieces, so it "
+                         "bends freely across the band between them.")
     steps.append(f"Cut the leaf free along the `{hinge.name}` outline and remove the frame.")
     lines += [f"{i}. {t}" for i, t in enumerate(steps, 1)]
     return "\n".join(lines) + "\n"

@@ -49,9 +49,11 @@ def check_section(*, label: str, layers, edges: dict[str, dict[str, tuple[float,
     from that section.
     """
     z = {ly.name: (ly.z_bottom_mm, ly.z_top_mm) for ly in layers}
+    seen = []
     for kind in KINDS:
-        if kind not in edges:
+        if kind not in edges or edges[kind] in seen:  # a crease without teeth: one section only
             continue
+        seen.append(edges[kind])
         names = [ly.name for ly in layers if ly.name in edges[kind]]
         far = max(abs(v) for nm in names for v in edges[kind][nm]) + 10.0
         left = np.array([(edges[kind][nm][0], z[nm][0], far, z[nm][1]) for nm in names])
@@ -65,8 +67,13 @@ def check_section(*, label: str, layers, edges: dict[str, dict[str, tuple[float,
                 continue
             rho = np.linspace(limit / STEPS, limit, STEPS)
             lp, rp = _rotated(left, rho / 2), _rotated(right, -rho / 2)
-            area = shapely.area(shapely.intersection(lp[:, :, None], rp[:, None, :]))  # (angles, left, right)
-            hit = np.argwhere((area > _AREA_TOL_MM2) & allowed[None])
+            L, R = np.broadcast_arrays(lp[:, :, None], rp[:, None, :])  # (angles, left, right)
+            touch = np.argwhere(shapely.intersects(L, R) & allowed[None])  # cheap test first
+            if not len(touch):
+                continue
+            a_, i_, j_ = touch.T
+            area = shapely.area(shapely.intersection(L[a_, i_, j_], R[a_, i_, j_]))
+            hit = touch[area > _AREA_TOL_MM2]
             if len(hit):
                 a, i, j = hit[0]
                 raise CollisionError(label, names[i], names[j], kind, side, abs(rho[a]), abs(limit))

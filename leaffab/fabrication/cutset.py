@@ -62,12 +62,13 @@ def _label(design, layer, kerf_mm: float) -> str:
     return f"{s.name} - {s.material} - {s.thickness_mm:g} mm - {design.name} - kerf {kerf_mm:g} mm"
 
 
-def fabricate(design, *, kerf_mm: float | None = None) -> Fabrication:
+def fabricate(design, *, kerf_mm: float | None = None, suggest: bool = True) -> Fabrication:
     """Build every layer of ``design`` (DESIGN-NOTES section 8) and compensate it for the kerf.
 
     ``kerf_mm`` overrides ``[fabrication].kerf_mm``. Raises :class:`LeaffabError` naming the design
     file and the crease and layer where the comb cannot be collision-free, the feature the kerf
-    would erase, or the sheet size the part needs.
+    would erase, or the sheet size the part needs. A design refused for a physical reason
+    names a change that makes it cut, tried first (``suggest=False`` skips the trying).
     """
     from leaffab.fabrication.refusal import Refusal, with_suggestion
 
@@ -75,6 +76,8 @@ def fabricate(design, *, kerf_mm: float | None = None) -> Fabrication:
         try:
             return _fabricate(design, kerf_mm=kerf_mm)
         except Refusal as exc:
+            if not suggest:
+                raise
             raise with_suggestion(exc, design, lambda d: _fabricate(d, kerf_mm=kerf_mm)) from None
 
 

@@ -60,9 +60,10 @@ def _under_pet(stack):
     return below[-1] if below else min(panels, key=lambda s: abs(s.index - pet.index))
 
 
-def crease_plan(design, pattern, springs) -> CreasePlan:
+def crease_plan(design, pattern, springs, *, plain=frozenset()) -> CreasePlan:
     """The plan of ``design`` for the crease springs ``springs`` (their stable states set the fold
-    ranges)."""
+    ranges). Creases in ``plain`` get no teeth (a PET crease whose teeth leave its strip no bond:
+    the strip bonded on both sides holds the two panels in register there)."""
     from shapely import union_all
 
     fab = design.fabrication
@@ -96,7 +97,7 @@ def crease_plan(design, pattern, springs) -> CreasePlan:
     for f in frames:
         outside = [k for k, lg in gaps[f.crease].items() if lg.side is None]
         lay = CombLayout((), (0.0, f.length_mm))
-        if outside:
+        if outside and f.crease not in plain:
             others = [(o, combed_width[o.crease]) for o in frames if o.crease != f.crease]
             zone = tooth_zone(f, combed_width[f.crease], others, outline, clearance_mm=comb.side_clearance_mm)
             lay = comb_layout(f, zone, pitch_mm=comb.tooth_pitch_mm)
@@ -153,10 +154,29 @@ def laminate_plan(design, pattern, *, iterations: int = 4) -> LaminatePlan:
     from leaffab.energy.springs import springs_with_spans
     from leaffab.fabrication.stiffener import pet_covers
 
+    from leaffab.fabrication.refusal import Refusal
+
     springs = springs_with_spans(design, pattern, None)
+    plain: frozenset = frozenset()
     plan = crease_plan(design, pattern, springs)
+
+    def covers_of(plan):
+        # teeth compete with the PET's bond for the room beside its crease: where a toothed PET
+        # crease leaves its strip no bond, the crease goes without teeth (the strip registers it)
+        nonlocal plain
+        while True:
+            try:
+                return plan, pet_covers(plan)
+            except Refusal as exc:
+                crease = getattr(exc, "crease", None)
+                if crease is None or crease in plain or plan.layouts[crease].n_columns == 0:
+                    raise
+                same = {f.crease for f in plan.frames if f.role == plan.frames[crease].role}
+                plain = plain | same
+                plan = crease_plan(design, pattern, plan.springs, plain=plain)
+
     for _ in range(iterations):
-        covers = pet_covers(plan)
+        plan, covers = covers_of(plan)
         spans = {plan.frames[c].edge: cov.span for c, cov in covers.items()}
         new = springs_with_spans(design, pattern, spans)
         if not covers:
@@ -167,7 +187,7 @@ def laminate_plan(design, pattern, *, iterations: int = 4) -> LaminatePlan:
             from dataclasses import replace
 
             return LaminatePlan(replace(plan, springs=new), covers, spans, new)
-        plan = crease_plan(design, pattern, new)
-    covers = pet_covers(plan)
+        plan = crease_plan(design, pattern, new, plain=plain)
+    plan, covers = covers_of(plan)
     spans = {plan.frames[c].edge: cov.span for c, cov in covers.items()}
     return LaminatePlan(plan, covers, spans, springs_with_spans(design, pattern, spans))

@@ -47,6 +47,10 @@ class PetCover:
     span: tuple[float, float]
 
 
+MIN_BOND_MM = 0.5
+"""Narrowest strip of PET adhesive that counts as a bond."""
+
+
 def _largest(geom):
     parts = [p for p in getattr(geom, "geoms", [geom]) if isinstance(p, Polygon) and p.area > 1e-9]
     return max(parts, key=lambda p: p.area) if parts else None
@@ -94,6 +98,11 @@ def pet_covers(plan) -> dict[int, PetCover]:
         # make_valid: the difference can leave a bow-tie ring where band edges meet the inset
         # outline at a vertex, and a bow-tie intersects nothing
         glue = shapely.make_valid(region.intersection(inner).difference(off))
+        # A bond narrower than MIN_BOND_MM (a neck or sliver where keep-outs meet) holds nothing
+        # and the laser would erase it: an opening (erode, then grow back with mitred corners,
+        # which restores every convex part exactly) removes it before the cover is measured.
+        b = MIN_BOND_MM / 2
+        glue = glue.buffer(-b, join_style="mitre").buffer(b, join_style="mitre")
         left = _largest(glue.intersection(f.rect(0.0, f.length_mm, 0.0, w + 1.0)))
         right = _largest(glue.intersection(f.rect(0.0, f.length_mm, -w - 1.0, 0.0)))
         across = region.intersection(f.line)
@@ -149,11 +158,13 @@ def _no_cover(frame, pet, plan) -> Refusal:
     candidates = [Change("pattern", "L2_mm", round(L2 * f, 1)) for f in (1.25, 1.5, 1.75, 2.0, 2.5)
                   if L2 * f < 0.95 * L1]
     candidates += [Change("pet", "strip_width_mm", pet.strip_width_mm * f) for f in (1.5, 2.0)]
-    return Refusal(
+    out = Refusal(
         f"crease {frame.label}: no stretch of its PET strip ([pet] strip_width_mm {pet.strip_width_mm:g}) is bonded on "
         f"both sides of the crease{why}, on a {frame.length_mm:.1f} mm crease",
         candidates,
     )
+    out.crease = frame.crease
+    return out
 
 
 def pet_strips(plan, covers: dict[int, PetCover], perforations: dict[int, Perforation]) -> tuple[PetStrip, ...]:

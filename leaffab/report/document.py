@@ -122,6 +122,30 @@ def _layers_section(fab, manifest) -> H.Section:
     return H.Section("layers", "Laser-cut layers", body)
 
 
+def _space_section(design, progress) -> tuple[H.Section, dict]:
+    """Where this design family cuts: ``leaffab cut`` tried on a 6 x 6 grid of (L1, L2) for the
+    design's n with its own stack and settings (issue 10)."""
+    from leaffab.fabrication.design_space import cut_map, success_rate
+    from leaffab.report.space_figure import space_figure
+
+    progress("report: design space (36 trial cuts)")
+    points = cut_map(design)
+    p = design.pattern
+    svg = space_figure(points, n=p.n_cell, L1_mm=p.L1_mm, L2_mm=p.L2_mm)
+    rate = success_rate(points)
+    body = (f"<p><code>leaffab cut</code> tried on a 6 x 6 grid of L1 = 40 to 150 mm and L2/L1 = 0.25 to 0.7 for "
+            f"n = {p.n_cell}, with this design's layers and fabrication settings on a sheet large enough: "
+            f"{100 * rate:.0f} % of them cut. A refused design is refused for a physical reason, which "
+            "<code>leaffab cut</code> names together with a change that makes it cut.</p>")
+    body += H.figure(svg, f"Designs that cut (green) and the reason for those that do not; the star is {design.name}.")
+    refused = [q for q in points if not q.cuts]
+    if refused:
+        body += H.table(["L1", "L2", "reason"], [[f"{q.L1_mm:g} mm", f"{q.L2_mm:g} mm", q.reason] for q in refused])
+    data = {"n_cell": p.n_cell, "success_rate": rate,
+            "points": [{"L1_mm": q.L1_mm, "L2_mm": q.L2_mm, "cuts": q.cuts, "reason": q.reason} for q in points]}
+    return H.Section("design-space", "Where it can be made", body), data
+
+
 def _calibration_section(calibration, calibration_result) -> tuple[H.Section, dict | None]:
     if calibration_result is not None:
         from leaffab.calibration.plot import calibration_figure
@@ -281,6 +305,8 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
     fab = fabrication if fabrication is not None else fabricate(design)
     data["manifest"] = manifest_dict(fab)
     sections.append(_layers_section(fab, data["manifest"]))
+    section, data["design_space"] = _space_section(design, progress)
+    sections.append(section)
     progress("report: calibration")
     section, data["calibration"] = _calibration_section(calibration, calibration_result)
     sections.append(section)
