@@ -103,3 +103,32 @@ def test_fold_past_180_deg_says_what_the_laminate_reaches():
     msg = str(exc.value)
     assert "crease main_inner O-A1, layer paper_top (0.663 mm from the hinge plane" in msg
     assert "reaches 129.8 deg" in msg and "holds only below 120.0 deg" in msg
+
+
+def test_the_map_agrees_with_leaffab_cut_on_each_point(tmp_path, capsys):
+    from dataclasses import replace
+
+    from leaffab.design import load_design
+    from leaffab.fabrication.design_space import cut_map
+
+    base = load_design(template_path("paper-prototype"))
+    d = replace(base, pattern=replace(base.pattern, n_cell=4))
+    points = cut_map(d, L1_mm=[40.0], ratios=[0.25, 0.7])
+    assert [p.cuts for p in points] == [False, True]
+    assert points[0].reason == "PET not bonded on both sides"
+    for k, p in enumerate(points):
+        data = _data(4, p.L1_mm, p.L2_mm / p.L1_mm)
+        code = main(["cut", str(_write(tmp_path / f"d{k}", data)), "-o", str(tmp_path / f"o{k}")])
+        assert code == (0 if p.cuts else 2)
+
+
+def test_report_maps_where_the_design_family_cuts_with_the_design_marked():
+    from leaffab.design import load_design
+    from leaffab.report.document import _space_section
+
+    section, data = _space_section(load_design(template_path("paper-prototype")), lambda message: None)
+    assert data["n_cell"] == 5 and len(data["points"]) == 36
+    assert {(p["L1_mm"], p["L2_mm"]) for p in data["points"]} >= {(40.0, 10.0), (150.0, 105.0)}
+    assert data["success_rate"] == sum(p["cuts"] for p in data["points"]) / 36
+    assert section.title == "Where it can be made"
+    assert '<img src="data:image/svg+xml;base64,' in section.body and "the star is paper-prototype" in section.body

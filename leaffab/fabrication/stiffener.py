@@ -81,9 +81,12 @@ def pet_covers(plan) -> dict[int, PetCover]:
         if f.role not in roles:
             continue
         w = pet.strip_width_mm / 2
-        keep_out = shapely.union_all([g.line.buffer(plan.pet_keepout[g.crease], quad_segs=16)
-                                      for g in plan.frames if g.crease != f.crease])
-        region = f.rect(0.0, f.length_mm, -w, w).intersection(plan.outline).difference(keep_out)
+        box = f.rect(0.0, f.length_mm, -w, w)
+        # only the creases that come near the strip can trim it
+        near = [g for g in plan.frames if g.crease != f.crease
+                and g.line.distance(box) < max(plan.pet_keepout[g.crease], plan.under_cut_mm[g.crease] + inset) + 1.0]
+        keep_out = shapely.union_all([g.line.buffer(plan.pet_keepout[g.crease], quad_segs=16) for g in near])
+        region = box.intersection(plan.outline).difference(keep_out)
         parts = [p for p in getattr(region, "geoms", [region]) if p.area > 0 and p.buffer(1e-9).intersects(f.line)]
         if not parts:
             raise _no_cover(f, pet, plan)
@@ -94,7 +97,7 @@ def pet_covers(plan) -> dict[int, PetCover]:
         h = plan.half_widths[f.crease] + inset
         off = shapely.union_all([f.rect(-1.0, f.length_mm + 1.0, -h, h)] + [
             g.line.buffer(max(plan.pet_keepout[g.crease], plan.under_cut_mm[g.crease] + inset), quad_segs=16)
-            for g in plan.frames if g.crease != f.crease])
+            for g in near])
         # make_valid: the difference can leave a bow-tie ring where band edges meet the inset
         # outline at a vertex, and a bow-tie intersects nothing
         glue = shapely.make_valid(region.intersection(inner).difference(off))
