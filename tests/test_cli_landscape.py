@@ -69,7 +69,13 @@ def test_landscape_summary_in_mJ(capsys):
     code, out, _ = run(capsys, "landscape", PROTOTYPE)
     assert code == 0
     assert "bistable: 2 stable states" in out
-    assert "dE_g = 81.0059 mJ" in out and "xi" in out
+    # n/2 k_B rest^2 with k_B = 0.76 w_eff on the laminate's covered length (tests/_hand.py)
+    import math
+
+    from _hand import prototype_w_eff_mm
+
+    dEg_mJ = 2.5 * 0.76 * prototype_w_eff_mm() * math.radians(71.8) ** 2
+    assert f"dE_g = {dEg_mJ:.4f} mJ" in out and "xi" in out
     assert "psi =  -35.9000 deg" in out
 
 

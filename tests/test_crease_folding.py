@@ -110,3 +110,27 @@ def test_a_tooth_inside_the_fold_always_meets_the_nylon_and_a_set_back_never_doe
         with pytest.raises(LeaffabError, match="nylon"):
             check_crease(label="c", layers=[nylon, top], gaps={"top": gap}, depth_mm=depth, adhesive_edge_mm=gap,
                          valley_rad=rho, mountain_rad=0.0, toothed={"top": True})
+
+
+def test_manifest_predict_and_tune_use_one_w_eff(tmp_path, run_cli):
+    import json
+
+    from leaffab.resources import template_path
+
+    design = str(template_path("paper-prototype"))
+    code, _, err = run_cli("cut", design, "-o", str(tmp_path / "cut"))
+    assert code == 0, err
+    manifest = json.loads((tmp_path / "cut" / "manifest.json").read_text())
+    code, out, err = run_cli("predict", design, "--json")
+    assert code == 0, err
+    pred = json.loads(out)
+    assert [c["w_eff_mm"] for c in manifest["pet_creases"]] == pytest.approx(pred["pet_w_eff_mm"], abs=1e-4)
+    code, out, err = run_cli("tune", design, "--target-height", "0.3", "--json")
+    assert code == 0, err
+    tuned = json.loads(out)
+    # the design's own gap is one of tune's options, with predict's threshold (same w_eff)
+    own = [o for o in tuned["reachable"] if o["gap_mm"] == 11.5]
+    assert len(own) == 1 and own[0]["threshold_height_m"] == pytest.approx(pred["threshold_height_m"], rel=1e-9)
+    # the cut files of a crease list which layers carry teeth: only those outside its fold
+    main = next(c for c in manifest["creases"] if c["crease"] == "main_inner O-A1")
+    assert main["toothed_layers"] == ["paper_bottom"]

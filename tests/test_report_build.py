@@ -96,14 +96,15 @@ def test_build_with_the_bundled_defaults_writes_every_output_from_any_folder(tmp
     assert names == expected
     pred = json.loads((out / "prediction.json").read_text())
     cal = json.loads((out / "calibration.json").read_text())
-    # by hand (DESIGN-NOTES section 6): dE_g = n/2 k_B rest^2, k_B = kappa w_eff, w_eff on the covered
-    # length of the laminate as cut with the calibrated rest angle (tests/_hand.py)
+    # by hand (DESIGN-NOTES section 6): dE_g = n/2 k_B rest^2, k_B = kappa w_eff with the calibrated
+    # kappa and rest angle, w_eff on the covered length of the laminate as cut from the design file
+    # (its own 71.8 deg sets the set-backs; tests/_hand.py)
     import math
 
     from _hand import prototype_covered_length_mm
 
     rest = cal["rest_angle"]["value"]
-    ell = prototype_covered_length_mm(rest)
+    ell = prototype_covered_length_mm()
     w = ell - math.floor(ell / 12.5)
     h = 2.5 * cal["kappa_per_width"]["value"] * w * math.radians(rest) ** 2 / 1000 / (0.0223 * 9.80665)
     assert pred["threshold_height_m"] == pytest.approx(h, rel=1e-6)

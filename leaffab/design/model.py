@@ -121,6 +121,9 @@ class Design:
     layers: tuple[LayerSpec, ...]
     calibration: CalibrationSpec | None = None
     source: Path | None = None
+    cut_from: Design | None = field(default=None, compare=False, hash=False, repr=False)
+    """The design the laminate is cut from, when this one only changes the PET spring (a calibration
+    applied): the PET covered lengths are those of the laminate as cut (DESIGN-NOTES section 6)."""
 
     @property
     def main(self) -> CreaseSpec:

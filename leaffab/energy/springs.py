@@ -75,8 +75,8 @@ def springs_for(design, pattern=None, *, rest_main_deg: float | None = None,
     ``kappa`` gives k directly; ``kappa_per_width`` gives ``k = kappa_per_width * w_eff``, with
     w_eff from the perforation rule on creases listed in ``[pet].creases``, laid out on the covered
     length of the laminate as cut (:func:`leaffab.fabrication.plan.laminate_plan`, DESIGN-NOTES
-    section 6). Overridden rest angles do not re-cut the laminate: the covered length stays the
-    design's own.
+    section 6). Overridden rest angles and an applied calibration (``design.cut_from``) do not re-cut
+    the laminate: the covered length stays that of the design the cut files come from.
     """
     with naming_design_file(design):
         if pattern is None:
@@ -87,7 +87,7 @@ def springs_for(design, pattern=None, *, rest_main_deg: float | None = None,
         if design.pet.creases:
             from leaffab.fabrication.plan import laminate_plan
 
-            spans = laminate_plan(design, pattern).spans
+            spans = laminate_plan(design.cut_from or design, pattern).spans
         return springs_with_spans(design, pattern, spans, rest_main_deg=rest_main_deg,
                                   rest_boundary_deg=rest_boundary_deg)
 

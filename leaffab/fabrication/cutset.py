@@ -55,6 +55,7 @@ class Fabrication:
     kerf_mm: float
     nominal: tuple[LayerCut, ...]
     compensated: tuple[LayerCut, ...]
+    plan: object = None
 
 
 def _label(design, layer, kerf_mm: float) -> str:
@@ -179,7 +180,7 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
         compensated.append(LayerCut(lc.layer, pieces, lc.names, tuple(shorten_line(ln, h) for ln in lc.lines),
                                     tuple(offset_polygon(p, h) for p in lc.liner)))
     return Fabrication(design, pattern, frames, stack, ranges, gaps, half_widths, layouts, strips, marks, kerf,
-                       tuple(nominal), tuple(compensated))
+                       tuple(nominal), tuple(compensated), plan)
 
 
 def cut_outputs(design, *, formats=("dxf", "svg"), kerf_mm: float | None = None, fab: Fabrication | None = None

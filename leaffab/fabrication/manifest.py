@@ -43,6 +43,7 @@ def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
             "mountain_max_deg": _r(math.degrees(fab.ranges.mountain_max_rad[f.crease])),
             "band_half_width_mm": _r(fab.half_widths[f.crease]),
             "teeth": lay.n_columns,
+            "toothed_layers": sorted(k for k, t in fab.plan.toothed[f.crease].items() if t),
             "gaps_mm": {k: _r(g.gap_mm) for k, g in fab.gaps[f.crease].items()},
         })
     pet = [{

@@ -118,4 +118,4 @@ def apply_calibration(design: Design, cal: CalibrationValues, *, kappa_per_width
     for role in design.pet.creases:
         section = SECTION_OF_ROLE[role]
         creases[section] = CreaseSpec(kappa=None, kappa_per_width=kpw, rest_angle_deg=_SIGN[section] * rest)
-    return replace(design, creases=creases)
+    return replace(design, creases=creases, cut_from=design.cut_from or design)

@@ -39,7 +39,7 @@ def egap_map(design: Design, calibration: CalibrationValues | None = None, *,
     """E_Gap over heights (default 0 to 0.8 m) and PET rest angles (default 20 to 120 deg).
 
     The sweep varies the PET's rest angle on the laminate as cut: the covered lengths stay those
-    of the calibrated design (DESIGN-NOTES section 6), not those a laminate re-cut for each rest
+    of the design's cut files (DESIGN-NOTES section 6), not those a laminate re-cut for each rest
     angle would have."""
     from leaffab.energy.landscape import landscape_for_springs
     from leaffab.energy.springs import springs_with_spans
@@ -53,7 +53,7 @@ def egap_map(design: Design, calibration: CalibrationValues | None = None, *,
     rest = np.arange(20.0, 120.0 + 1e-9, 1.0) if rest_angle_deg is None else np.asarray(rest_angle_deg, dtype=float)
     dEg = np.full(rest.shape, np.nan)
     pattern = pattern_for(design)
-    spans = laminate_plan(apply_calibration(design, cal), pattern).spans
+    spans = laminate_plan(design.cut_from or design, pattern).spans
     for i, r in enumerate(rest):
         springs = springs_with_spans(apply_calibration(design, cal, rest_angle_deg=float(r)), pattern, spans)
         ls = landscape_for_springs(springs, design.pattern.alpha_rad, points=1001)
