@@ -332,3 +332,32 @@ def test_files_are_byte_identical_across_processes_with_different_hash_seeds(tmp
     assert names == sorted(p.name for p in outs[1].iterdir())
     for name in names:
         assert (outs[0] / name).read_bytes() == (outs[1] / name).read_bytes(), name
+
+
+def test_pet_strips_obey_the_main_creases_thickness_rule_and_hang_over_no_bare_nylon(dxf, pattern, manifest):
+    # Read back from the DXF: near O each strip lies on the inside of the valley main creases, so it
+    # keeps t tan(rho_M/2) from them, t = 0.9705 mm its top face above the nylon mid-plane (by hand
+    # from the stack: 0.0125 + 0.15 + 0.5 + 0.058 + 0.25); and apart from its own crease band it lies
+    # on top paper only.
+    h = manifest["kerf_mm"] / 2
+    main = next(c for c in manifest["creases"] if c["crease"] == "main_inner O-A1")
+    keep = 0.9705 * math.tan(math.radians(main["valley_max_deg"] + 10.0) / 2)
+    assert keep == pytest.approx(2.65, abs=0.01)
+    strips = [s.buffer(-h, join_style="mitre") for s in dxf["pet"][1]["CUT"]]
+    paper = union_all([p.buffer(-h, join_style="mitre") for p in dxf["paper_top"][1]["CUT"]])
+    for role, line in crease_lines(pattern, ("main_inner",)):
+        for s in strips:
+            assert s.distance(line) >= keep - 1e-4
+    bands = [c for c in manifest["creases"] if c["crease"].startswith("boundary")]
+    for s in strips:
+        (own,) = [line for role, line in crease_lines(pattern, ("boundary",))
+                  if s.buffer(1e-6).intersects(line.interpolate(0.5, normalized=True))]
+        band = own.buffer(bands[0]["band_half_width_mm"] + 1e-3, cap_style="flat")
+        assert s.difference(paper).difference(band).area < 1e-6
+    # its own adhesive: two pieces per strip, inside the strip, outside its crease band
+    glue = [g.buffer(-h, join_style="mitre") for g in dxf["pet_adhesive"][1]["CUT"]]
+    assert len(glue) == 2 * len(strips)
+    for g in glue:
+        assert any(s.buffer(1e-6).contains(g) for s in strips)
+        assert min(g.distance(line) for role, line in crease_lines(pattern, ("boundary",))) >= \
+            bands[0]["band_half_width_mm"] + 0.5 - 1e-4

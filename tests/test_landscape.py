@@ -44,10 +44,18 @@ def pet_boundary_design(n, *, rest_deg, L2=30.0, gap=11.5, cut=1.0, clearance=0.
     })
 
 
-def k_boundary_by_hand(n, L2=30.0, gap=11.5, cut=1.0, clearance=0.5):
-    covered = L2 - clearance / math.sin(math.pi / n)
-    m = math.floor(covered / (cut + gap))
-    return 0.76 * (covered - m * cut)
+def k_boundary_by_hand(n, L2=30.0, gap=11.5, cut=1.0, clearance=0.5, *, design=None):
+    """0.76 w_eff, w_eff = l - m c on the covered length l of the boundary strip (the laminate as
+    cut, or the upper bound L2 - clearance / sin(alpha) for a design leaffab cannot cut). l itself
+    is checked by hand for the prototype (tests/_hand.py); here it is the input of the energy
+    under test."""
+    d = design if design is not None else pet_boundary_design(n, rest_deg=71.8, L2=L2, gap=gap, cut=cut,
+                                                                clearance=clearance)
+    lengths = np.array([p.covered_length_mm for p in springs_for(d).perforations.values()])
+    assert len(lengths) == n and np.ptp(lengths) < 1e-9  # the same on every boundary crease
+    assert lengths.max() <= L2 - clearance / math.sin(math.pi / n) + 1e-9  # never above the old upper bound
+    m = np.floor(lengths / (cut + gap))
+    return float(np.mean(0.76 * (lengths - m * cut)))  # dE_g = 1/2 sum k_i rest^2
 
 
 @pytest.mark.parametrize("rests", [(120, -30), (60, -120), (0, -71.8), (150, -170)])
@@ -84,7 +92,7 @@ def test_all_zero_rest_angles_are_monostable_at_flat(theory):
 @pytest.mark.parametrize("n,rest", [(5, 71.8), (5, 30.0), (5, 100.0), (4, 60.0), (6, 100.0), (8, 45.0), (12, 140.0)])
 def test_boundary_only_pet_gap_is_half_n_kB_rest_squared(n, rest):
     d = pet_boundary_design(n, rest_deg=rest)
-    k_B = k_boundary_by_hand(n)
+    k_B = k_boundary_by_hand(n, design=d)
     ls = landscape(d)
     r = math.radians(rest)
     expected_J = n / 2 * k_B * r**2 / 1000
@@ -98,11 +106,15 @@ def test_boundary_only_pet_gap_is_half_n_kB_rest_squared(n, rest):
 
 
 def test_prototype_gap_and_drop_height_sanity(prototype):
-    """DESIGN-NOTES section 6: dE_g = 81.0 mJ for the prototype, h* = dE_g / (m g) about 0.37 m."""
+    """DESIGN-NOTES section 6: dE_g = n/2 k_B rest^2 for the prototype; with the covered length of
+    the laminate as cut (tests/_hand.py) h* = dE_g / (m g) is about 0.29 m (0.37 m with the old
+    upper-bound covered length), below the 360 mm drop the paper shows triggering."""
+    from _hand import prototype_w_eff_mm
+
     ls = landscape(prototype)
-    assert ls.delta_E_g_J == pytest.approx(5 / 2 * 0.76 * (30 - 0.5 / math.sin(math.pi / 5) - 2)
-                                           * math.radians(71.8) ** 2 / 1000, rel=1e-12)
-    assert ls.delta_E_g_J / (0.0223 * 9.80665) == pytest.approx(0.37, abs=0.005)
+    assert ls.delta_E_g_J == pytest.approx(5 / 2 * 0.76 * prototype_w_eff_mm() * math.radians(71.8) ** 2 / 1000,
+                                           rel=1e-7)
+    assert ls.delta_E_g_J / (0.0223 * 9.80665) == pytest.approx(0.293, abs=0.002)
 
 
 def test_minimum_at_branch_end_is_a_flagged_stable_state(prototype):

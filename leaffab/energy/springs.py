@@ -76,7 +76,9 @@ def springs_for(design, pattern=None, *, rest_main_deg: float | None = None,
     w_eff from the perforation rule on creases listed in ``[pet].creases``, laid out on the covered
     length of the laminate as cut (:func:`leaffab.fabrication.plan.laminate_plan`, DESIGN-NOTES
     section 6). Overridden rest angles and an applied calibration (``design.cut_from``) do not re-cut
-    the laminate: the covered length stays that of the design the cut files come from.
+    the laminate: the covered length stays that of the design the cut files come from. A design
+    whose laminate cannot be made (``leaffab cut`` refuses it) falls back to the upper-bound covered
+    length of :func:`~leaffab.energy.perforation.crease_perforation`.
     """
     with naming_design_file(design):
         if pattern is None:
@@ -87,7 +89,14 @@ def springs_for(design, pattern=None, *, rest_main_deg: float | None = None,
         if design.pet.creases:
             from leaffab.fabrication.plan import laminate_plan
 
-            spans = laminate_plan(design.cut_from or design, pattern).spans
+            from leaffab.fabrication.refusal import Refusal
+
+            try:
+                spans = laminate_plan(design.cut_from or design, pattern).spans
+            except Refusal:
+                # `leaffab cut` refuses this design, so there are no cut files to agree with:
+                # explore its energy with the upper-bound covered length instead
+                spans = None
         return springs_with_spans(design, pattern, spans, rest_main_deg=rest_main_deg,
                                   rest_boundary_deg=rest_boundary_deg)
 
