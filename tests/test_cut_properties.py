@@ -57,8 +57,10 @@ def test_written_pieces_are_valid_disjoint_and_pet_matches_the_manifest(tmp_path
             assert len(pieces) == 4 * n
         if entry["role"] == "adhesive":
             # no adhesive in (or within the inset of) a gap of either paper layer
+            # (the PET's own adhesive lies on the top paper, above the nylon: only that paper's gaps
+            # concern it; it also stays out of its own crease's whole band, checked in test_cut_files)
             glue = union_all([p.buffer(-kerf / 2, join_style="mitre") for p in pieces])
-            for paper in ("paper_bottom", "paper_top"):
+            for paper in (("paper_top",) if entry["name"] == "pet_adhesive" else ("paper_bottom", "paper_top")):
                 gaps = outline.difference(union_all([p.buffer(-kerf / 2, join_style="mitre")
                                                      for p in read_dxf(out / f"{paper}.dxf")[1]["CUT"]]))
                 assert glue.distance(gaps) >= design.fabrication.adhesive_inset_mm - 1e-4, (entry["name"], paper)

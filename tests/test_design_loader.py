@@ -35,7 +35,7 @@ def test_only_pattern_is_required_and_the_rest_defaults_to_the_prototype():
     assert d.creases == proto.creases
     assert d.pet == proto.pet and d.ball == proto.ball
     assert d.pattern.outer_length_mm == 70.0
-    assert [layer.name for layer in d.layers] == ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet"]
+    assert [layer.name for layer in d.layers] == ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet_adhesive", "pet"]
 
 
 def test_a_crease_section_replaces_its_defaults_as_a_whole():
