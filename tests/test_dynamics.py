@@ -133,9 +133,10 @@ def test_contact_floor_matches_a_scalar_sphere_panel_search(prototype, psi_deg):
 def test_leaf_mass_is_area_times_areal_density_plus_strips(prototype):
     p = pattern_for(prototype)
     m = mass_model(prototype)
-    # paper 2 x 0.5 mm x 700, VHB 0.05 x 1000, nylon 0.025 x 1140, ADTA 0.15 x 1000 (kg/m^2)
+    # paper 2 x 0.5 mm x 700, VHB 0.05 x 1000, nylon 0.025 x 1140, ADTA 0.15 x 1000 (kg/m^2); the
+    # PET (0.25 mm x 1380) and its own adhesive under it (0.058 mm x 1000) lie in 8 mm strips
     assert m.panel_kg_m2 == pytest.approx(0.7 + 0.05 + 0.0285 + 0.15)
-    assert m.stiffener_kg_m == pytest.approx(0.25e-3 * 1380 * 8e-3)
+    assert m.stiffener_kg_m == pytest.approx((0.25e-3 * 1380 + 0.058e-3 * 1000) * 8e-3)
     from leaffab.energy.springs import springs_for
 
     tab = leaf_tables(p, springs_for(prototype, p), m, ball_radius_mm=35.0)
@@ -178,12 +179,14 @@ def test_quasi_static_limit_trigger_height_tends_to_h_star(prototype):
     assert errs[2] < 0.01
 
 
-def test_halving_the_step_moves_both_ends_by_less_than_half_a_percent(proto_model, prototype):
+def test_halving_the_step_moves_both_ends_by_less_than_half_a_percent(prototype):
     """The integrator is adaptive (DOP853): its step is set by rtol, so "halving the step" halves
     rtol (window default 1e-8); the tables' psi grid is halved at the same time (161 -> 321 points
-    per branch). A cap on the step (max_step) is also halved, from 1 ms to 0.5 ms."""
-    a = capture_window(proto_model, rtol=1e-8, max_step=1e-3)
-    fine = drop_model(prototype, points=321)
+    per branch). A cap on the step (max_step) is also halved, from 1 ms to 0.5 ms. The loss factor
+    is the bundled calibration's fit (0.28): with the default 0.1 nothing up to 3 h_trigger escapes,
+    and the test needs both ends."""
+    a = capture_window(drop_model(prototype, loss_factor=0.28), rtol=1e-8, max_step=1e-3)
+    fine = drop_model(prototype, loss_factor=0.28, points=321)
     b = capture_window(fine, rtol=5e-9, max_step=5e-4)
     assert a.h_trigger_m is not None and a.h_escape_m is not None
     assert abs(b.h_trigger_m - a.h_trigger_m) / a.h_trigger_m < 0.005

@@ -102,7 +102,11 @@ def test_changing_n_cell_redraws_the_pattern_with_five_creases_per_cell(page):
     settle(page)
     assert crease_lines(page) == 40
     assert page.inner_text("#crease-count").startswith("40 creases")
-    assert page.evaluate("document.querySelectorAll('#layers-view figure svg').length") == 6
+    from leaffab.design import load_design
+    from leaffab.resources import template_path
+
+    layers = len(load_design(template_path("paper-prototype")).layers)  # one view per layer of the stack
+    assert page.evaluate("document.querySelectorAll('#layers-view figure svg').length") == layers == 7
 
 
 def test_a_refused_value_shows_the_loader_message_at_its_field_and_keeps_the_last_views(page):

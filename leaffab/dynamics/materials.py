@@ -10,7 +10,9 @@ Defaults by material name, used when a ``[[layers]]`` entry gives no ``density_k
 - adhesive / tape 1000 kg/m^3: a GUESS for an acrylic pressure-sensitive adhesive film.
 
 The stiffener layer lies only in strips along its creases, so it is a line mass on each crease
-(thickness x density x strip width, per metre of crease); every other layer covers the panels.
+(thickness x density x strip width, per metre of crease), and so does the adhesive directly under it
+(the PET's own bond, DESIGN-NOTES section 8; counted over the whole strip width, an upper bound, since
+it is cut away from the strip's crease band); every other layer covers the panels.
 """
 
 from __future__ import annotations
@@ -58,9 +60,11 @@ def mass_model(design, *, density_scale: float = 1.0) -> MassModel:
     where = str(design.source or design.name)
     panel = 0.0
     line = 0.0
-    for layer in design.layers:
+    layers = list(design.layers)
+    for k, layer in enumerate(layers):
         rho = layer_density_kg_m3(layer, where=where) * density_scale
-        if layer.role == "stiffener":
+        bonds_pet = layer.role == "adhesive" and k + 1 < len(layers) and layers[k + 1].role == "stiffener"
+        if layer.role == "stiffener" or bonds_pet:
             line += layer.thickness_mm / 1000.0 * rho * design.pet.strip_width_mm / 1000.0
         else:
             panel += layer.thickness_mm / 1000.0 * rho
