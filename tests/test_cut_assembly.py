@@ -50,15 +50,45 @@ def _loose_chips(path, kerf_mm):
 
 
 def test_weeding_of_the_bottom_paper_counts_the_chips_the_file_leaves(out, text, manifest):
+    # Since issue 10 a paper layer inside a fold is set back along a straight line instead of
+    # toothed with a wide gap, so every comb gap and set-back band of the prototype runs on into
+    # the sheet around the leaf: the file leaves no loose chip, and assembly.md asks to weed none.
     chips = _loose_chips(out / "paper_bottom.dxf", manifest["kerf_mm"])
-    assert len(chips) > 50  # the comb gaps of the layers inside a fold are wider than the kerf
     step = _step(text, "Cut `paper_bottom`")
     m = re.search(r"Weed the (\d+) loose waste chips .* smallest (\d+\.\d\d) mm\^2", step)
-    assert m and int(m.group(1)) == len(chips)
-    assert float(m.group(2)) == pytest.approx(min(c.area for c in chips), abs=0.006)
-    # the top paper's chips lie on the liner strips, and are lifted with them
+    assert len(chips) == (int(m.group(1)) if m else 0) == 0
+    # the top paper's chips would lie on the liner strips and be lifted with them: none either
     top = _loose_chips(out / "paper_top.dxf", manifest["kerf_mm"])
-    assert f"leaves {len(top)} waste chips in the crease bands" in text
+    assert len(top) == 0 and "waste chips" not in text
+
+
+def test_layer_waste_counts_the_chips_a_file_leaves_where_it_does_leave_some(tmp_path):
+    # Bars meeting at joints one kerf wide (burnt through) enclose three squares of waste, inner
+    # sides 10, 0.3 and 0.15 mm; the beam takes kerf/2 = 0.05 mm off each side, leaving chips of
+    # 9.9^2 = 98.01 and 0.2^2 = 0.04 mm^2, and a 0.05 mm speck (0.0025 mm^2) that is ash.
+    from types import SimpleNamespace
+
+    import ezdxf
+
+    from leaffab.fabrication.assembly import layer_waste
+
+    kerf, pieces = 0.1, []
+    for x0, inner in ((5.0, 10.0), (25.0, 0.3), (35.0, 0.15)):
+        a, b = x0 + 1.0, x0 + 1.0 + inner  # the enclosed square is [a, b] x [6, 6 + inner]
+        c, e = 6.0, 6.0 + inner
+        pieces += [box(x0, 5.0, a, e + 1.0), box(b, 5.0, b + 1.0, e + 1.0),
+                   box(a + kerf, 5.0, b - kerf, c), box(a + kerf, e, b - kerf, e + 1.0)]
+    frame = (0.0, 0.0, 60.0, 30.0)
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    msp.add_lwpolyline(list(box(*frame).exterior.coords)[:-1], close=True, dxfattribs={"layer": "FRAME"})
+    for p in pieces:
+        msp.add_lwpolyline(list(p.exterior.coords)[:-1], close=True, dxfattribs={"layer": "CUT"})
+    doc.saveas(tmp_path / "bars.dxf")
+    chips = _loose_chips(tmp_path / "bars.dxf", kerf)
+    assert sorted(round(c.area, 4) for c in chips) == [0.04, 98.01]
+    w = layer_waste(SimpleNamespace(pieces=tuple(pieces), waste=()), frame, kerf)
+    assert (w.chips, round(w.smallest_mm2, 4)) == (len(chips), 0.04)
 
 
 def test_vhb_waste_comes_off_before_the_transfer_but_adta_waste_stays_under_its_liner(text):

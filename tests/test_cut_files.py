@@ -352,7 +352,7 @@ def test_files_are_byte_identical_across_processes_with_different_hash_seeds(tmp
         assert (outs[0] / name).read_bytes() == (outs[1] / name).read_bytes(), name
 
 
-def test_pet_strips_obey_the_main_creases_thickness_rule_and_hang_over_no_bare_nylon(dxf, pattern, manifest):
+def test_pet_strips_obey_the_main_creases_thickness_rule_and_hang_over_no_bare_nylon(dxf, strips, pattern, manifest):
     # Read back from the DXF: near O each strip lies on the inside of the valley main creases, so it
     # keeps t tan(rho_M/2) from them, t = 0.9705 mm its top face above the nylon mid-plane (by hand
     # from the stack: 0.0125 + 0.15 + 0.5 + 0.058 + 0.25); and apart from its own crease band it lies
@@ -361,7 +361,7 @@ def test_pet_strips_obey_the_main_creases_thickness_rule_and_hang_over_no_bare_n
     main = next(c for c in manifest["creases"] if c["crease"] == "main_inner O-A1")
     keep = 0.9705 * math.tan(math.radians(main["valley_max_deg"] + 10.0) / 2)
     assert keep == pytest.approx(2.65, abs=0.01)
-    strips = [s.buffer(-h, join_style="mitre") for s in dxf["pet"][1]["CUT"]]
+    strips = [s.buffer(-h, join_style="mitre") for s in strips]  # as cut, from their carrier sheet
     paper = union_all([p.buffer(-h, join_style="mitre") for p in dxf["paper_top"][1]["CUT"]])
     for role, line in crease_lines(pattern, ("main_inner",)):
         for s in strips:

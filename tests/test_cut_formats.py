@@ -212,7 +212,10 @@ def test_lbrn2_is_a_lightburn_project_with_one_cut_setting_per_dxf_layer_in_cut_
     _, polys, lines, circles, _ = read_dxf(ref / f"{layer}.dxf")
     n_cut = len(polys["CUT"]) + sum(1 for name, _ in lines if name == "CUT")
     assert len(by_index[index["CUT"]]) == n_cut
-    holes = [s for s in by_index[index["FRAME"]] if s.get("Type") == "Ellipse"]
+    # the pin holes are on their own REGISTRATION layer (issue 10), not on FRAME with the sheet outline
+    holes = [s for s in by_index[index["REGISTRATION"]] if s.get("Type") == "Ellipse"]
+    assert not [s for s in by_index.get(index["FRAME"], []) if s.get("Type") == "Ellipse"]
+    assert len(holes) == 3 and [name for name, _, _ in circles] == ["REGISTRATION"] * 3
     assert sorted(float(s.get("Rx")) for s in holes) == pytest.approx(sorted(r for _, _, r in circles), abs=1e-6)
     sides = [_square_side(_verts(s.find("VertList").text)) for s in by_index[index["ENGRAVE"]]
              if s.get("Type") == "Path"]

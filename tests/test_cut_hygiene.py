@@ -64,7 +64,7 @@ def raw(tmp_path_factory):
     import leaffab.fabrication.cutset as cutset
 
     mp = pytest.MonkeyPatch()
-    mp.setattr(cutset, "clean_polygon", lambda p, barb_mm: p)
+    mp.setattr(cutset, "clean_polygon", lambda p, barb_mm, neighbours=(): p)
     try:
         return cut_folder(tmp_path_factory, template_path("paper-prototype"))
     finally:
@@ -105,3 +105,25 @@ def test_other_designs_and_kerfs_are_written_just_as_clean(tmp_path, n, L1, L2, 
     for layer in LAYERS:
         collinear, short, barbs, _n = _faults(tmp_path / f"{layer}.dxf", kerf)
         assert (collinear, short, barbs) == (0, 0, 0), layer
+
+
+def test_a_folded_corner_never_reaches_towards_a_neighbouring_piece():
+    # A panel corner chamfered 0.15 mm, 0.2 mm barb width: folding the chamfer fills the corner
+    # back to (0, 5). Alone, it is folded; with another piece's corner at (-0.1, 5.1), diagonally
+    # across it (0.247 mm from the chamfer, more than the kerf rule's 0.2 mm), the filled corner
+    # would come 0.141 mm from that piece, so the chamfer stays.
+    from shapely.geometry import Polygon, box
+
+    from leaffab.fabrication.hygiene import clean_polygon
+
+    def same(a, b):
+        return a.symmetric_difference(b).area < 1e-9
+
+    panel = Polygon([(0, 0), (10, 0), (10, 5), (0.15, 5), (0, 4.85)])
+    assert same(clean_polygon(panel, barb_mm=0.2), box(0, 0, 10, 5))
+    neighbour = box(-5, 5.1, -0.1, 8)
+    assert panel.distance(neighbour) == pytest.approx(0.35 / 2 ** 0.5)
+    kept = clean_polygon(panel, barb_mm=0.2, neighbours=[neighbour])
+    assert same(kept, panel)
+    far = box(-5, 5.5, -0.5, 8)  # its corner 0.71 mm from the filled one: folded
+    assert same(clean_polygon(panel, barb_mm=0.2, neighbours=[far]), box(0, 0, 10, 5))

@@ -35,11 +35,34 @@ def test_a_kerf_just_above_the_side_clearance_is_refused_naming_the_key(tmp_path
 
 
 def test_errors_name_panels_by_their_corner_vertices_not_by_an_index(tmp_path, capsys):
-    err = _cut_error(tmp_path, capsys, _design(**{"fabrication.adhesive_inset_mm": 20.0}))
+    # no PET creases: with PET on the boundary creases a 20 mm inset first leaves the strips no bond
+    # (their adhesive keeps the same inset), a refusal that names the crease instead
+    err = _cut_error(tmp_path, capsys, _design(**{"fabrication.adhesive_inset_mm": 20.0, "pet.creases": []}))
     assert "layer vhb: panel O-A1-D1-B1 has no room" in err
+    assert "boundary O-B1, main_inner O-A1, sub A1-D1" in err
     assert not re.search(r"panel \d", err)
 
 
-def test_a_pet_strip_over_a_third_panel_names_that_panel_and_the_crease(tmp_path, capsys):
-    err = _cut_error(tmp_path, capsys, _design(**{"pet.strip_width_mm": 14.0}))
-    assert "PET strip on boundary O-B1 lies over panel O-B5-F1-A1 of layer paper_top across crease main_inner O-A1" in err
+def test_a_pet_strip_over_a_third_panel_names_that_panel_and_the_crease():
+    # The planner trims every strip off the other creases' cuts (a 14 mm strip now cuts: see
+    # test_wide_pet_strip_is_trimmed_off_the_neighbouring_crease_teeth_not_refused), so check_bond is
+    # the guard behind it: fed the untrimmed 14 mm strip on O-B1, it names the panel by its corners
+    # and the crease by its manifest label.
+    from dataclasses import replace
+
+    from leaffab.design import load_design
+    from leaffab.errors import LeaffabError
+    from leaffab.fabrication.cutset import fabricate
+    from leaffab.fabrication.stiffener import check_bond
+
+    design = load_design(template_path("paper-prototype"))
+    fab = fabricate(design)
+    top = next(lc for lc in fab.nominal if lc.layer.name == "paper_top")
+    (st,) = [s for s in fab.strips if s.frame.label == "boundary O-B1"]
+    check_bond([st], fab.frames, "paper_top", top.pieces, design.pet, names=top.names)  # as cut: fine
+    wide = st.frame.rect(0.0, st.frame.length_mm, -7.0, 7.0).intersection(fab.plan.outline)
+    with pytest.raises(LeaffabError) as exc:
+        check_bond([replace(st, strip=wide)], fab.frames, "paper_top", top.pieces, design.pet, names=top.names)
+    msg = str(exc.value)
+    assert "PET strip on boundary O-B1 lies over panel O-B5-F1-A1 of layer paper_top across crease main_inner O-A1" in msg
+    assert not re.search(r"panel \d", msg)

@@ -195,16 +195,15 @@ def test_wide_pet_strip_is_trimmed_off_the_neighbouring_crease_teeth_not_refused
     # A 14 mm strip (7 mm either side) used to reach over main_inner O-A1's teeth about 11 mm from O
     # (11 sin 36 - 1.5 cos 36 = 5.3 mm from the boundary line). The strip now keeps out of the whole
     # cut of the paper it lies on (tooth depth + gap), so it lies on its own two panels only.
-    import ezdxf
-    from shapely.geometry import Polygon
+    # (pet.dxf's CUT layer holds the carrier's waste slots; the strips are rebuilt from the sheet
+    # less the slots, cut at the tab snip lines of the manifest.)
+    from _cut_readback import pet_strips, read_dxf
 
     out = tmp_path / "out"
     assert main(["cut", str(_write(tmp_path, _design(**{"pet.strip_width_mm": 14.0}))), "-o", str(out),
                  "--kerf", "0"]) == 0
-    def pieces(name):
-        doc = ezdxf.readfile(out / f"{name}.dxf")
-        return [Polygon([p[:2] for p in e.get_points()]) for e in doc.modelspace().query("LWPOLYLINE")
-                if e.dxf.layer == "CUT"]
-    panels = pieces("paper_top")
-    for strip in pieces("pet"):
+    panels = read_dxf(out / "paper_top.dxf")[1]["CUT"]
+    strips = pet_strips(out)
+    assert len(strips) == 5
+    for strip in strips:
         assert sum(strip.intersection(p).area > 1e-6 for p in panels) == 2

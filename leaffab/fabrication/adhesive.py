@@ -42,8 +42,8 @@ def adhesive_pieces(layer_name: str, faces: list[Polygon], outline: Polygon, fra
             near = sorted(f.label for f in frames if i in (f.left_face, f.right_face))
             widest = max((f for f in frames if i in (f.left_face, f.right_face)), key=lambda f: half_widths[f.crease])
             raise Refusal(
-                f"layer {layer_name}: the panel between creases {', '.join(near)} has no room for adhesive outside "
-                f"their bands (widest: {widest.label}, {half_widths[widest.crease]:.2f} mm either side of the line, "
+                f"layer {layer_name}: {name} has no room for adhesive outside the bands of its creases "
+                f"{', '.join(near)} (widest: {widest.label}, {half_widths[widest.crease]:.2f} mm either side of the line, "
                 f"plus the {inset_mm:g} mm inset)",
                 [Change("fabrication.comb", "tooth_depth_mm", v) for v in (1.0, 0.5)]
                 + [Change("fabrication", "adhesive_inset_mm", v) for v in (0.25,)],

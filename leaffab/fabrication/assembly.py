@@ -146,7 +146,8 @@ def assembly_markdown(fab) -> str:
                          f"{ON_STACK_OFF}).{protect}{chips}")
             if any(x.liner for x in fab.nominal):
                 liner = next(x for x in fab.nominal if x.liner)
-                steps.append(f"Weed the crease bands: lift the `{n}` waste chips, then peel the {len(liner.liner)} "
+                lift = f"lift the {w.chips} `{n}` waste chips, then " if w.chips else ""
+                steps.append(f"Weed the crease bands: {lift}peel the {len(liner.liner)} "
                              "liner strips one by one, each lengthwise along its crease from under the teeth, and "
                              f"lift the `{liner.layer.name}` band adhesive under them (already cut free of the "
                              "panel pieces), so the hinge folds freely.")

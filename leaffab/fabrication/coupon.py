@@ -1,17 +1,21 @@
 """Single-crease test coupons for the calibration fixture of DESIGN-NOTES section 7.
 
 Each coupon is the crease of one role of the design (default: the boundary crease, the one the PET
-stiffens), built exactly as :mod:`leaffab.fabrication.cutset` builds it on the leaf: the same layer
-stack, each panel layer's gap from the thickness rule of section 8 at the largest fold angle that
-crease role reaches in the designed motion, the comb of :mod:`.comb`, the adhesive kept out of the
-crease band, the nylon hinge, and the PET strip perforated by the section 6 rule
-(``m = floor(l / (c + g))`` cuts, block centred) for one bridge length g per coupon. Here the covered
-length l is the whole sample width: a coupon's crease ends at free edges, where the rule stops 0 mm
-short. The flaps are ``flap_length_mm`` long on each side of the crease.
+stiffens), built as :mod:`leaffab.fabrication.cutset` builds it on the leaf, from a single-crease
+:class:`~leaffab.fabrication.plan.CreasePlan` (:func:`coupon_plan`) made by the per-crease rules of
+:func:`~leaffab.fabrication.plan.crease_plan` at the largest fold that crease role reaches on the
+leaf (the leaf's own :func:`~leaffab.fabrication.plan.laminate_plan`): each paper layer's gap by the
+thickness rule of section 8, comb teeth only on the layers outside the fold, a straight set-back
+``t tan(rho_max/2)`` on the layers inside it, the adhesive kept out of the crease band, the nylon
+hinge, the PET strip where :func:`~leaffab.fabrication.stiffener.pet_covers` finds it bonded on
+both sides (on a coupon both crease ends are free edges, so the covered length l is the width less
+the adhesive inset at each), perforated by the section 6 rule (``m = floor(l / (c + g))`` cuts,
+block centred) for one bridge length g per coupon, bonded by its own adhesive (two pieces outside
+the band) and held in its sheet by tabs (:mod:`.carrier`). The flaps are ``flap_length_mm`` long on
+each side of the crease.
 
-This module only calls the fabrication package's functions (layer_gap, the comb builders, the
-perforation rule, pet_strips, the kerf and drawing helpers); it adds no geometry rule of its own, so
-that a change of how creases are built reaches the coupons too.
+The pieces then get the leaf's geometry hygiene, kerf compensation and checks (collision sweep,
+bond, kerf, sheet), so that a change of how creases are built reaches the coupons too.
 """
 
 from __future__ import annotations
@@ -20,9 +24,17 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from shapely.geometry import box
+from shapely.geometry import Polygon, box
 
+from leaffab.energy.perforation import Perforation, perforate_span
 from leaffab.errors import LeaffabError, naming_design_file
+from leaffab.fabrication.adhesive import adhesive_pieces, liner_layers, liner_strips
+from leaffab.fabrication.carrier import snip_lines
+from leaffab.fabrication.comb import crease_cut
+from leaffab.fabrication.frames import CreaseFrame
+from leaffab.fabrication.hinge import hinge_pieces
+from leaffab.fabrication.panels import panel_pieces
+from leaffab.fabrication.stiffener import check_bond, pet_strips
 
 SPACING_MM = 12.0
 """Distance between neighbouring coupons on the sheet (room for the kerf and the crease cut's run-out)."""
@@ -48,6 +60,7 @@ class CouponSet:
     layers: tuple  # cutset.LayerCut, compensated
     labels: tuple  # (insert, text) per coupon
     has_pet: bool = True
+    plans: tuple = ()  # plan.CreasePlan of each coupon's crease (crease 0)
 
 
 @dataclass(frozen=True)
@@ -68,20 +81,14 @@ def fabricate_coupons(design, *, gaps_mm: tuple[float, ...], role: str = "bounda
 
 
 def _fabricate(design, *, gaps_mm, role, width_mm, flap_length_mm, kerf_mm) -> CouponSet:
-    from leaffab.energy.perforation import perforate
-    from leaffab.energy.springs import springs_for
-    from leaffab.fabrication.adhesive import adhesive_pieces, liner_layers
-    from leaffab.fabrication.comb import band_half_width_mm, comb_layout, crease_cut, tooth_zone
+    from leaffab.fabrication.carrier import carrier_for
+    from leaffab.fabrication.collision import check_crease, pet_adhesive_names
     from leaffab.fabrication.cutset import LayerCut
-    from leaffab.fabrication.frames import CreaseFrame, crease_frames
-    from leaffab.fabrication.gaps import layer_gap
-    from leaffab.fabrication.hinge import hinge_pieces
+    from leaffab.fabrication.hygiene import MIN_EDGE_MM, clean_polygon
     from leaffab.fabrication.kerf import check_features, check_pieces, offset_polygon, shorten_line, snap
     from leaffab.fabrication.marks import check_sheet, marks_for
-    from leaffab.fabrication.motion import fold_ranges
-    from leaffab.fabrication.panels import panel_pieces
-    from leaffab.fabrication.stack import layer_stack
-    from leaffab.fabrication.stiffener import pet_strips
+    from leaffab.fabrication.plan import laminate_plan
+    from leaffab.limits import check_kerf
     from leaffab.pattern import pattern_for
 
     cal = design.calibration
@@ -104,83 +111,206 @@ def _fabricate(design, *, gaps_mm, role, width_mm, flap_length_mm, kerf_mm) -> C
     kerf = fab.kerf_mm if kerf_mm is None else float(kerf_mm)
     if not (kerf >= 0 and math.isfinite(kerf)):
         raise LeaffabError(f"--kerf {kerf_mm}: expected a kerf width >= 0 mm")
-    pattern = pattern_for(design)
-    springs = springs_for(design, pattern)
-    leaf_frames = [f for f in crease_frames(pattern, springs) if f.role == role]
+    check_kerf(kerf, "--kerf" if kerf_mm is not None else "[fabrication] kerf_mm")
+    # The leaf's own plan: its fold ranges (from the springs with the PET covered lengths) and
+    # whether its creases of this role got teeth.
+    leaf = laminate_plan(design, pattern_for(design)).plan
+    leaf_frames = [f for f in leaf.frames if f.role == role]
     if not leaf_frames:
-        roles = sorted({f.role for f in crease_frames(pattern, springs)})
+        roles = sorted({f.role for f in leaf.frames})
         raise LeaffabError(f"--crease {role}: the design has no crease of that role (roles: {', '.join(roles)})")
-    stack = layer_stack(design)
-    ranges = fold_ranges(design, springs)
-    margin = math.radians(fab.fold_margin_deg)
-    valley = max(float(ranges.valley_max_rad[f.crease]) for f in leaf_frames)
-    mountain = max(float(ranges.mountain_max_rad[f.crease]) for f in leaf_frames)
-    label = f"coupon {role}"
-    panel_layers = [s for s in stack if s.role == "panel"]
-    gaps = {s.name: layer_gap(crease=label, layer=s, valley_max_rad=valley, mountain_max_rad=mountain,
-                              margin_rad=margin, clearance_mm=comb.side_clearance_mm).gap_mm for s in panel_layers}
-    half = band_half_width_mm(gaps, comb.tooth_depth_mm)
+    stack = leaf.stack
+    valley = max(float(leaf.ranges.valley_max_rad[f.crease]) for f in leaf_frames)
+    mountain = max(float(leaf.ranges.mountain_max_rad[f.crease]) for f in leaf_frames)
+    combed_on_leaf = any(leaf.layouts[f.crease].n_columns > 0 for f in leaf_frames)
     has_pet = role in design.pet.creases and any(s.role == "stiffener" for s in stack)
-    check_features(kerf, comb=comb, gaps={(label, k): g for k, g in gaps.items()}, pet=design.pet, has_cuts=has_pet)
+    label = f"coupon {role}"
 
-    liners = liner_layers(stack)
-    per_layer: dict[str, list] = {s.name: [[], [], [], []] for s in stack}  # pieces, names, lines, liner
-    perforations, labels = [], []
+    plans, strips, perforations, labels = [], [], [], []
     for k, g in enumerate(gaps_mm):
         x0 = k * (w + SPACING_MM)
-        frame = CreaseFrame(crease=k, edge=-1, label=f"{label} g {g:g} mm", role=role, assignment="coupon",
-                            vertices=(2 * k, 2 * k + 1), origin=np.array([x0, 0.0]), u=np.array([1.0, 0.0]),
-                            n=np.array([0.0, 1.0]), length_mm=float(w), left_face=0, right_face=1)
-        faces = [box(x0, 0.0, x0 + w, a), box(x0, -a, x0 + w, 0.0)]
-        outline = box(x0, -a, x0 + w, a)
-        zone = tooth_zone(frame, half, [], outline, clearance_mm=comb.side_clearance_mm)
-        layout = comb_layout(frame, zone, pitch_mm=comb.tooth_pitch_mm)
-        ext = (half + 2.0, half + 2.0)  # both ends are free edges: the cut runs out past them
-        perf = perforate(float(w), stop_start_mm=0.0, stop_end_mm=0.0, cut_length_mm=design.pet.cut_length_mm,
-                         gap_mm=float(g), name=frame.label)
+        frame = CreaseFrame(crease=0, edge=-1, label=f"{label} g {g:g} mm", role=role,
+                            assignment=leaf_frames[0].assignment, vertices=(0, 1), origin=np.array([x0, 0.0]),
+                            u=np.array([1.0, 0.0]), n=np.array([0.0, 1.0]), length_mm=float(w), left_face=0,
+                            right_face=1)
+        faces = (box(x0, 0.0, x0 + w, a), box(x0, -a, x0 + w, 0.0))
+        plan, covers = _plan_and_covers(design, frame, faces, stack, valley, mountain, combed=combed_on_leaf,
+                                        has_pet=has_pet)
+        if has_pet:
+            perf = perforate_span(float(w), covers[0].span, cut_length_mm=design.pet.cut_length_mm,
+                                  gap_mm=float(g), name=frame.label)
+            (strip,) = pet_strips(plan, covers, {0: perf})
+            strips.append(strip)
+        else:  # nylon only: nothing perforated, the whole width bends
+            perf = Perforation(float(w), (0.0, float(w)), ())
+        plans.append(plan)
         perforations.append(perf)
-        strips = pet_strips([frame], {k: perf}, design.pet, outline) if has_pet else ()
         labels.append(((x0, -a - LABEL_GAP_MM - 3.5), f"g {g:g} mm: {perf.n_cuts} cuts" if has_pet else "no PET"))
-        for s in stack:
-            bucket = per_layer[s.name]
-            if s.role == "panel":
-                cut = crease_cut(frame, layout, gap_mm=gaps[s.name], depth_mm=comb.tooth_depth_mm,
-                                 side_clearance_mm=comb.side_clearance_mm, extend_start_mm=ext[0], extend_end_mm=ext[1])
-                pieces = panel_pieces(s.name, outline, faces, [cut])
-                names = [f"coupon {k + 1} panel {i + 1}" for i in range(len(pieces))]
-            elif s.role == "adhesive":
-                pieces = adhesive_pieces(s.name, faces, outline, [frame], {k: half}, inset_mm=fab.adhesive_inset_mm,
-                                         extend={k: ext})
-                names = [f"coupon {k + 1} adhesive of panel {i + 1}" for i in range(len(pieces))]
-                if s.name in liners:
-                    from leaffab.fabrication.adhesive import liner_strips
 
-                    bucket[3].extend(liner_strips([frame], {k: half}, outline, extra_mm=fab.adhesive_inset_mm / 2,
-                                                  extend={k: ext}))
+    first = plans[0]
+    gaps = {k: lg.gap_mm for k, lg in first.gaps[0].items()}
+    check_features(kerf, comb=comb, gaps={(label, k): v for k, v in gaps.items()},
+                   pet=replace(design.pet, gap_mm=float(min(gaps_mm))), has_cuts=any(p.n_cuts for p in perforations))
+    for plan in plans:
+        _check_crease(plan, design, check_crease)
+
+    liners = liner_layers(stack)
+    pet_glue = pet_adhesive_names(stack)
+    nominal = []
+    for s in stack:
+        pieces, names, lines, liner, waste, tabs = [], [], [], [], (), ()
+        for k, plan in enumerate(plans):
+            frame, half = plan.frames[0], plan.half_widths[0]
+            ext = {0: (half + 2.0, half + 2.0)}  # both ends are free edges: the cut runs out past them
+            flaps = (f"coupon {k + 1} upper flap", f"coupon {k + 1} lower flap")
+            if s.role == "panel":
+                cut = crease_cut(frame, plan.layouts[0], gap_mm=plan.gaps[0][s.name].gap_mm,
+                                 depth_mm=comb.tooth_depth_mm, side_clearance_mm=comb.side_clearance_mm,
+                                 extend_start_mm=ext[0][0], extend_end_mm=ext[0][1], teeth=plan.toothed[0][s.name])
+                pieces += panel_pieces(s.name, plan.outline, list(plan.faces), [cut], names=flaps)
+                names += flaps
+            elif s.role == "adhesive" and s.name in pet_glue:
+                st = strips[k] if has_pet else None
+                if st is not None:
+                    pieces += st.bonds
+                    names += [f"adhesive of the PET strip on coupon {k + 1}, {side} side"
+                              for side in ("left", "right")[:len(st.bonds)]]
+            elif s.role == "adhesive":
+                pieces += adhesive_pieces(s.name, list(plan.faces), plan.outline, plan.frames, plan.half_widths,
+                                          inset_mm=fab.adhesive_inset_mm, extend=ext, names=flaps)
+                names += [f"adhesive of {nm}" for nm in flaps]
+                if s.name in liners:
+                    liner += liner_strips(plan.frames, plan.half_widths, plan.outline,
+                                          extra_mm=fab.adhesive_inset_mm, extend=ext)
             elif s.role == "hinge":
-                pieces, names = hinge_pieces(outline), [f"coupon {k + 1} hinge"]
-            else:
-                pieces = tuple(st.strip for st in strips)
-                names = [f"coupon {k + 1} PET strip" for _ in pieces]
-                bucket[2].extend(c for st in strips for c in st.cuts)
-            bucket[0].extend(pieces)
-            bucket[1].extend(names)
+                pieces += hinge_pieces(plan.outline)
+                names.append(f"coupon {k + 1} hinge")
+        if s.role == "stiffener" and strips:
+            carrier = carrier_for([st.strip for st in strips], [st.frame for st in strips], layer_name=s.name)
+            pieces = [st.strip for st in strips]
+            names = [f"PET strip on coupon {k + 1}" for k in range(len(strips))]
+            lines = [c for st in strips for c in st.cuts]
+            waste, tabs = carrier.waste, carrier.tabs
+        nominal.append(LayerCut(s, tuple(pieces), tuple(names), tuple(lines), tuple(liner), tuple(waste),
+                                tuple(tabs)))
+
+    if has_pet:
+        for lc in nominal:
+            if lc.layer.role == "stiffener":
+                bonded = min((p for p in nominal if p.layer.role == "panel"),
+                             key=lambda p: abs(p.layer.index - lc.layer.index))
+                for k, (plan, st) in enumerate(zip(plans, strips)):
+                    check_bond([st], plan.frames, bonded.layer.name, bonded.pieces[2 * k:2 * k + 2], design.pet,
+                               names=bonded.names[2 * k:2 * k + 2])
 
     bounds = (0.0, -a - LABEL_GAP_MM - 5.0, len(gaps_mm) * (w + SPACING_MM) - SPACING_MM, a)
     longest = max((_layer_label(design, s, kerf, role) for s in stack), key=len)
-    marks = marks_for(bounds, longest)
+    marks = marks_for(bounds, longest, hole_diameter_mm=fab.pin_diameter_mm + fab.pin_clearance_mm)
     check_sheet(marks, fab.sheet_mm)
+
+    # kerf and hygiene exactly as the leaf's layers get them (cutset._fabricate)
     h = kerf / 2
+    barb = max(kerf, MIN_EDGE_MM)
+
+    def tidy(p):
+        return snap(clean_polygon(snap(p), barb_mm=barb))
+
+    def tidy_parts(polys):
+        return tuple(q for p in polys for q in getattr(tidy(p), "geoms", [tidy(p)]) if q.area > 0)
+
+    def same_coupon(i, j):
+        return plans[i // 2].frames[0].label if i // 2 == j // 2 else None
+
     layers = []
-    for s in stack:
-        pieces, names, lines, liner = per_layer[s.name]
-        nominal = tuple(snap(p) for p in pieces)
-        comp = tuple(offset_polygon(p, h) for p in nominal)
-        check_pieces(kerf, s.name, tuple(names), nominal, comp)
-        layers.append(LayerCut(s, comp, tuple(names), tuple(shorten_line(ln, h) for ln in lines),
-                               tuple(offset_polygon(snap(p), h) for p in liner)))
+    for lc in nominal:
+        pieces = tuple(tidy(p) for p in lc.pieces)
+        comp = tuple(clean_polygon(offset_polygon(p, h), barb_mm=0.0) for p in pieces)
+        per_flap = lc.layer.role == "panel" or (lc.layer.role == "adhesive" and lc.layer.name not in pet_glue)
+        check_pieces(kerf, lc.layer.name, lc.names, pieces, comp, between=same_coupon if per_flap else None)
+        waste = tuple(clean_polygon(offset_polygon(p, -h), barb_mm=0.0) for p in tidy_parts(lc.waste))
+        if any(wp.is_empty or not isinstance(wp, Polygon) for wp in waste):
+            raise LeaffabError(f"[fabrication] kerf_mm {kerf:g}: on layer {lc.layer.name} the slot around a strip is "
+                               "narrower than the kerf")
+        layers.append(LayerCut(lc.layer, comp, lc.names, tuple(shorten_line(ln, h) for ln in lc.lines),
+                               tuple(clean_polygon(offset_polygon(p, h), barb_mm=0.0) for p in tidy_parts(lc.liner)),
+                               waste, tuple(snip_lines(p, t, h) for p, t in zip(comp, lc.tabs))))
     return CouponSet(design, role, float(w), float(a), tuple(float(g) for g in gaps_mm), tuple(perforations), gaps,
-                     math.degrees(valley), math.degrees(mountain), marks, kerf, tuple(layers), tuple(labels), has_pet)
+                     math.degrees(valley), math.degrees(mountain), marks, kerf, tuple(layers), tuple(labels), has_pet,
+                     tuple(plans))
+
+
+def _check_crease(plan, design, check_crease) -> None:
+    """The leaf's cross-section sweep (cutset._fabricate) of the coupon's crease."""
+    fab = design.fabrication
+    v_range, m_range = plan.range_rad(0)
+    carries = plan.frames[0].role in design.pet.creases
+    adhesive_edge = plan.half_widths[0] + fab.adhesive_inset_mm
+    check_crease(label=plan.frames[0].label, layers=plan.stack, gaps={k: lg.gap_mm for k, lg in plan.gaps[0].items()},
+                 depth_mm=fab.comb.tooth_depth_mm, adhesive_edge_mm=adhesive_edge, valley_rad=v_range,
+                 mountain_rad=m_range, toothed=plan.toothed[0],
+                 pet_edge_mm=adhesive_edge if carries else plan.pet_keepout[0], carries_pet=carries)
+
+
+def _plan_and_covers(design, frame, faces, stack, valley_rad, mountain_rad, *, combed: bool, has_pet: bool):
+    """The single-crease plan and its PET cover; like :func:`~leaffab.fabrication.plan.laminate_plan`,
+    a comb that leaves the strip no bond on both sides gives way to a plain crease."""
+    from leaffab.fabrication.refusal import Refusal
+    from leaffab.fabrication.stiffener import pet_covers
+
+    plan = coupon_plan(design, frame, faces, stack, valley_rad, mountain_rad, combed=combed)
+    if not has_pet:
+        return plan, {}
+    try:
+        return plan, pet_covers(plan)
+    except Refusal as exc:
+        if getattr(exc, "crease", None) != 0 or plan.layouts[0].n_columns == 0:
+            raise
+    plan = coupon_plan(design, frame, faces, stack, valley_rad, mountain_rad, combed=False)
+    return plan, pet_covers(plan)
+
+
+def coupon_plan(design, frame, faces, stack, valley_rad: float, mountain_rad: float, *, combed: bool = True):
+    """A :class:`~leaffab.fabrication.plan.CreasePlan` of one crease ``frame`` between two flaps
+    ``faces`` (left, right), folding to ``valley_rad`` / ``mountain_rad`` (without the margin), by the
+    per-crease rules of :func:`~leaffab.fabrication.plan.crease_plan` (DESIGN-NOTES section 8): each
+    paper layer's gap by the thickness rule, teeth only on the layers outside the fold (if
+    ``combed`` and two columns fit), the band, the PET keep-out. Both crease ends are free edges, so
+    nothing but the flaps bounds the tooth zone."""
+    from shapely import union_all
+
+    from leaffab.fabrication.comb import CombLayout, band_half_width_mm, comb_layout, tooth_zone
+    from leaffab.fabrication.gaps import layer_gap, thickness_gap_mm
+    from leaffab.fabrication.motion import FoldRanges
+    from leaffab.fabrication.plan import CreasePlan, _pet_layer, _under_pet
+
+    fab = design.fabrication
+    comb = fab.comb
+    margin = math.radians(fab.fold_margin_deg)
+    outline = union_all(list(faces))
+    lgs = {s.name: layer_gap(crease=frame.label, layer=s, valley_max_rad=valley_rad, mountain_max_rad=mountain_rad,
+                             margin_rad=margin, clearance_mm=comb.side_clearance_mm)
+           for s in stack if s.role == "panel"}
+    g = {k: lg.gap_mm for k, lg in lgs.items()}
+    outside = {k: lg.side is None for k, lg in lgs.items()}
+    combed_width = band_half_width_mm(g, outside, comb.tooth_depth_mm)
+    plain_width = band_half_width_mm(g, {k: False for k in g}, comb.tooth_depth_mm)
+    lay = CombLayout((), (0.0, frame.length_mm))
+    if any(outside.values()) and combed:
+        zone = tooth_zone(frame, combed_width, [], outline, clearance_mm=comb.side_clearance_mm)
+        lay = comb_layout(frame, zone, pitch_mm=comb.tooth_pitch_mm)
+    toothed = {k: outside[k] and lay.n_columns > 0 for k in lgs}
+    half = combed_width if lay.n_columns > 0 else plain_width
+    under = _under_pet(stack)
+    cut_half = comb.tooth_depth_mm + g[under.name] if toothed[under.name] else g[under.name] / 2
+    keep = max(design.pet.clearance_mm, cut_half)
+    pet = _pet_layer(stack)
+    for side, rho in (("valley", valley_rad), ("mountain", mountain_rad)):
+        t = pet.inside_distance_mm(side) if pet is not None else None
+        if t is not None and rho > 0:
+            keep = max(keep, thickness_gap_mm(t, rho + margin) / 2)
+    ranges = FoldRanges(0.0, 0.0, np.array([valley_rad]), np.array([mountain_rad]))
+    return CreasePlan(design, None, None, (frame,), tuple(stack), ranges, outline, tuple(faces), {0: lgs},
+                      {0: toothed}, {0: half}, {0: lay}, {0: keep}, {0: cut_half})
 
 
 def _layer_label(design, layer, kerf_mm: float, role: str) -> str:
@@ -190,7 +320,7 @@ def _layer_label(design, layer, kerf_mm: float, role: str) -> str:
 
 def coupon_outputs(cs: CouponSet, *, formats=("dxf", "svg"), initial_angle_deg: float | None = None) -> dict[str, bytes]:
     """File name -> contents: ``<layer>.<fmt>`` for every layer (the conventions of ``leaffab cut``:
-    CUT, FRAME, ENGRAVE and LINER layers, registration holes, 10 mm scale square) and ``instructions.md``."""
+    REGISTRATION, ENGRAVE, CUT, LINER and FRAME layers, 10 mm scale square) and ``instructions.md``."""
     from leaffab.drawing import Text
     from leaffab.fabrication.layout import layer_drawing
     from leaffab.fabrication.marks import TEXT_HEIGHT_MM
@@ -211,6 +341,16 @@ def coupon_outputs(cs: CouponSet, *, formats=("dxf", "svg"), initial_angle_deg: 
     return out
 
 
+def _teeth_text(cs: CouponSet) -> str:
+    plan = cs.plans[0]
+    toothed = [k for k, v in plan.toothed[0].items() if v]
+    plain = [k for k, v in plan.toothed[0].items() if not v]
+    if not toothed:
+        return f"no comb teeth: every paper layer set back straight ({', '.join(plain)})"
+    return (f"comb teeth on {', '.join(toothed)} (outside the fold)"
+            + (f", a straight set-back on {', '.join(plain)} (inside it)" if plain else ""))
+
+
 def instructions_markdown(cs: CouponSet, *, initial_angle_deg: float | None = None) -> str:
     """How to make and test the coupons, and the ``leaffab calibrate`` command for each."""
     cal = cs.design.calibration
@@ -224,21 +364,34 @@ def instructions_markdown(cs: CouponSet, *, initial_angle_deg: float | None = No
         "",
         f"{len(cs.gaps_mm)} single-crease coupon(s), {w:g} mm wide (the crease length), flaps {a:g} mm on each side, "
         "built as the crease is built on the leaf: same layers, comb, set-back and adhesive-free band "
-        f"(panel-layer gaps {', '.join(f'{k} {v:.3f} mm' for k, v in cs.layer_gaps_mm.items())}, from the largest fold "
-        f"of this crease in the designed motion: valley {cs.valley_max_deg:.1f} deg, mountain {cs.mountain_max_deg:.1f} "
-        "deg), and the PET strip perforated by the DESIGN-NOTES section 6 rule over the whole width.",
+        f"(panel-layer gaps {', '.join(f'{k} {v:.3f} mm' for k, v in cs.layer_gaps_mm.items())}, "
+        f"{_teeth_text(cs)}, from the largest fold of this crease in the designed motion: valley "
+        f"{cs.valley_max_deg:.1f} deg, mountain {cs.mountain_max_deg:.1f} deg), and "
+        + ("the PET strip perforated by the DESIGN-NOTES section 6 rule over its covered length l, where it is bonded "
+           "on both sides (the width less the adhesive inset at each free edge, as on the leaf)." if cs.has_pet
+           else "no PET strip (this crease role is not in [pet].creases)."),
         "",
-        "| coupon | bridge g (mm) | cuts m = floor(w / (c + g)) | effective width w_eff (mm) |",
-        "| --- | --- | --- | --- |",
+        "| coupon | bridge g (mm) | covered length l (mm) | cuts m = floor(l / (c + g)) "
+        "| effective width w_eff = l - m c (mm) |",
+        "| --- | --- | --- | --- | --- |",
     ]
     for k, (g, p) in enumerate(zip(cs.gaps_mm, cs.perforations)):
-        lines.append(f"| {k + 1} | {g:g} | {p.n_cuts if cs.has_pet else 0} | {p.w_eff_mm if cs.has_pet else w:.3f} |")
+        lines.append(f"| {k + 1} | {g:g} | {p.covered_length_mm:.3f} | {p.n_cuts} | {p.w_eff_mm:.3f} |")
     lines += [
         "",
         "## Make",
         "",
         "1. Cut every layer file on its own sheet, register them on the three pins, and laminate them in the "
         "order of the stack (bottom first), as for the leaf (`assembly.md` of `leaffab cut`).",
+    ]
+    pet = next((lc for lc in cs.layers if lc.layer.role == "stiffener" and lc.pieces), None)
+    if pet is not None:
+        lines.append(
+            f"   The PET strips hang in the `{pet.layer.name}` sheet by {sum(len(t) for t in pet.tabs)} tabs (cut the "
+            "perforations first, then the waste slots round the strips): put the sheet on the pins over the stack "
+            "with the strips' own adhesive pieces under them, press, cut each tab with a scalpel along the strip's "
+            "edge and lift the carrier sheet off.")
+    lines += [
         "2. Pre-fold each coupon along its crease to the initial angle below, the way the crease folds on the "
         "leaf, and let it rest.",
         "",

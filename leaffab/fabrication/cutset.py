@@ -192,15 +192,24 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
     h = kerf / 2
     barb = max(kerf, MIN_EDGE_MM)
 
-    def tidy(p):
-        return snap(clean_polygon(snap(p), barb_mm=barb))
+    def tidy(p, neighbours=()):
+        return snap(clean_polygon(snap(p), barb_mm=barb, neighbours=neighbours))
+
+    def tidy_pieces(polys):
+        # each piece keeps the barb width from the others as they are written (those before it
+        # already tidied), so a folded corner never closes a gap the kerf rule allows
+        raw = [snap(p) for p in polys]
+        done = []
+        for i in range(len(raw)):
+            done.append(tidy(raw[i], done + raw[i + 1:]))
+        return tuple(done)
 
     def tidy_parts(polys):
         # waste and liner pieces may be split where the 1 nm grid closes a hair-thin neck: each part
         # is then cut on its own
         return tuple(q for p in polys for q in getattr(tidy(p), "geoms", [tidy(p)]) if q.area > 0)
 
-    nominal = [LayerCut(lc.layer, tuple(tidy(p) for p in lc.pieces), lc.names, lc.lines,
+    nominal = [LayerCut(lc.layer, tidy_pieces(lc.pieces), lc.names, lc.lines,
                         tidy_parts(lc.liner), tidy_parts(lc.waste), lc.tabs)
                for lc in nominal]
     compensated = []

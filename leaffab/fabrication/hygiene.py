@@ -9,6 +9,11 @@ meets another band's side at an angle, a tiny corner is left standing, a barb su
 inner panel corners next to A (0.11 mm long, 0.09 mm wide in the prototype's top paper). A laser
 spot one kerf wide cannot cut a sliver narrower than itself, so a barb whose width is below the
 kerf is folded back onto the corner where its two neighbouring edges meet.
+
+A fold that adds material (the corner X lies outside the piece, as where a plain gap's end meets a
+tooth side and the neighbouring edges' lines cross the gap) is made only if the added corner stays
+the barb width from every other piece of the layer: hygiene never closes a gap that the kerf rule
+allows (a gap equal to the kerf), nor joins two pieces.
 """
 
 from __future__ import annotations
@@ -22,6 +27,9 @@ MIN_EDGE_MM = 0.01
 kerf is smaller (or zero)."""
 COLLINEAR_MM = 1e-5
 """A vertex within this distance of the chord of its neighbours is on a straight edge."""
+CLEAR_TOLERANCE_MM = 1e-5
+"""A filled corner this much nearer a neighbour than the barb width still counts as that far
+(the 1 nm grid moves each side of a gap by up to 0.7 nm; the kerf check allows the same)."""
 
 
 def _barbs(pts: np.ndarray, width_mm: float):
@@ -43,13 +51,28 @@ def _barbs(pts: np.ndarray, width_mm: float):
     return idx, x
 
 
-def _fold_barbs(ring: np.ndarray, width_mm: float) -> np.ndarray:
+def _fold_barbs(ring: np.ndarray, width_mm: float, *, material_inside: bool = True, clear=None) -> np.ndarray:
     """Fold back every edge (a, b) whose triangle with the meeting point X of its neighbouring
     edges' lines is narrower than ``width_mm`` (twice its area over its longest side): a and b
-    become X. One barb at a time, since folding one changes its neighbours' candidates."""
+    become X. One barb at a time, since folding one changes its neighbours' candidates.
+
+    ``material_inside`` says on which side of the ring the piece is (False for a hole); a fold
+    whose triangle adds material is made only if ``clear(triangle)`` is true (when given)."""
     pts = np.asarray(ring, float)
     while len(pts) > 4:
         idx, x = _barbs(pts, width_mm)
+        if clear is not None and len(idx):
+            area2 = np.sum(pts[:, 0] * np.roll(pts[:, 1], -1) - np.roll(pts[:, 0], -1) * pts[:, 1])
+            ok = []
+            for i in idx:
+                a, b, xi = pts[i], pts[(i + 1) % len(pts)], x[i]
+                left = (b - a)[0] * (xi - a)[1] - (b - a)[1] * (xi - a)[0] > 0
+                # X on the ring's inside (the left of a->b for a counter-clockwise ring) cuts the
+                # corner off an outline, or fills it in a hole
+                adds = (left == (area2 > 0)) != material_inside
+                if not adds or clear(Polygon([a, b, xi])):
+                    ok.append(i)
+            idx = np.asarray(ok, dtype=int)
         if not len(idx):
             break
         i = int(idx[0])
@@ -59,17 +82,28 @@ def _fold_barbs(ring: np.ndarray, width_mm: float) -> np.ndarray:
     return pts
 
 
-def clean_polygon(poly: Polygon, *, barb_mm: float) -> Polygon:
+def clean_polygon(poly: Polygon, *, barb_mm: float, neighbours=()) -> Polygon:
     """``poly`` with collinear vertices merged and barbs narrower than ``barb_mm`` folded back.
-    A result that would not be a valid polygon of (nearly) the same area is not used; a
-    multipolygon is cleaned part by part."""
+    A fold that adds material is not made where the added corner would come within ``barb_mm``
+    of one of ``neighbours`` (the layer's other pieces). A result that would not be a valid
+    polygon of (nearly) the same area is not used; a multipolygon is cleaned part by part."""
     if poly.geom_type == "MultiPolygon":
-        return shapely.MultiPolygon([clean_polygon(p, barb_mm=barb_mm) for p in poly.geoms])
+        return shapely.MultiPolygon([clean_polygon(p, barb_mm=barb_mm, neighbours=neighbours) for p in poly.geoms])
     out = shapely.simplify(poly, COLLINEAR_MM)
     if out.geom_type != "Polygon":
         return poly
     if barb_mm > 0:
-        rings = [_fold_barbs(np.asarray(r.coords)[:-1], barb_mm) for r in (out.exterior, *out.interiors)]
+        clear = None
+        if len(neighbours):
+            tree = shapely.STRtree(list(neighbours))
+            # a hair under the barb width: a corner exactly that far from a neighbour keeps the gap
+            reach = max(barb_mm - CLEAR_TOLERANCE_MM, 0.0)
+
+            def clear(tri):
+                return len(tree.query(tri, predicate="dwithin", distance=reach)) == 0
+
+        rings = [_fold_barbs(np.asarray(r.coords)[:-1], barb_mm, material_inside=(k == 0), clear=clear)
+                 for k, r in enumerate((out.exterior, *out.interiors))]
         folded = Polygon(rings[0], rings[1:])
         if folded.is_valid and abs(folded.area - out.area) <= barb_mm * barb_mm * len(rings[0]):
             out = shapely.simplify(folded, COLLINEAR_MM)
