@@ -127,8 +127,8 @@ def test_report_maps_where_the_design_family_cuts_with_the_design_marked():
     from leaffab.report.document import _space_section
 
     section, data = _space_section(load_design(template_path("paper-prototype")), lambda message: None)
-    assert data["n_cell"] == 5 and len(data["points"]) == 36
+    assert data["n_cell"] == 5 and len(data["points"]) == 25  # 5 x 5
     assert {(p["L1_mm"], p["L2_mm"]) for p in data["points"]} >= {(40.0, 10.0), (150.0, 105.0)}
-    assert data["success_rate"] == sum(p["cuts"] for p in data["points"]) / 36
+    assert data["success_rate"] == sum(p["cuts"] for p in data["points"]) / 25
     assert section.title == "Where it can be made"
     assert '<img src="data:image/svg+xml;base64,' in section.body and "the star is paper-prototype" in section.body

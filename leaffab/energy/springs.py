@@ -6,6 +6,8 @@ Stiffness in N mm/rad, angles in radians, energies returned in J (1 N mm = 1 mJ)
 
 from __future__ import annotations
 
+import functools
+
 import math
 from dataclasses import dataclass
 
@@ -85,20 +87,31 @@ def springs_for(design, pattern=None, *, rest_main_deg: float | None = None,
             from leaffab.pattern import pattern_for
 
             pattern = pattern_for(design)
-        spans = None
-        if design.pet.creases:
-            from leaffab.fabrication.plan import laminate_plan
-
-            from leaffab.fabrication.refusal import Refusal
-
-            try:
-                spans = laminate_plan(design.cut_from or design, pattern).spans
-            except Refusal:
-                # `leaffab cut` refuses this design, so there are no cut files to agree with:
-                # explore its energy with the upper-bound covered length instead
-                spans = None
+        spans = _planned_spans(design.cut_from or design) if design.pet.creases else None
+        spans = dict(spans) if spans is not None else None  # the memoised dict stays untouched
         return springs_with_spans(design, pattern, spans, rest_main_deg=rest_main_deg,
                                   rest_boundary_deg=rest_boundary_deg)
+
+
+@functools.lru_cache(maxsize=64)
+def _planned_spans(design) -> dict | None:
+    """The PET covered spans of the laminate as cut from ``design`` (a frozen, hashable design), or
+    None where ``leaffab cut`` refuses it.
+
+    A pure function of the design, memoised because one prediction asks for the springs of the same
+    laminate several times (its interval perturbs only the calibration, ``design.cut_from``) and
+    planning the laminate costs about 70 ms of geometry each time.
+    """
+    from leaffab.fabrication.plan import laminate_plan
+    from leaffab.fabrication.refusal import Refusal
+    from leaffab.pattern import pattern_for
+
+    try:
+        return laminate_plan(design, pattern_for(design)).spans
+    except Refusal:
+        # `leaffab cut` refuses this design, so there are no cut files to agree with: explore its
+        # energy with the upper-bound covered length instead
+        return None
 
 
 def springs_with_spans(design, pattern, spans: dict | None, *, rest_main_deg=None,

@@ -12,6 +12,9 @@ from leaffab.errors import LeaffabError
 
 L1_RANGE_MM = (40.0, 150.0)
 RATIO_RANGE = (0.25, 0.7)
+GRID_POINTS = 5
+"""Points per axis of the report's map: 25 trial cuts take about 9 s on the prototype (36 took 13 s,
+which pushed ``leaffab build`` past its 15 s target)."""
 _REASONS = (
     ("PET strip", "PET not bonded on both sides"),
     (">= 180 deg", "fold beyond the thickness rule"),
@@ -65,10 +68,10 @@ def try_cut(design) -> str | None:
 
 
 def cut_map(design, *, L1_mm=None, ratios=None) -> tuple[SpacePoint, ...]:
-    """Every (L1, L2 = ratio L1) of the grid for the design's n (default 6 x 6 over L1 40..150 mm
-    and L2/L1 0.25..0.7), in row order."""
-    L1s = np.linspace(*L1_RANGE_MM, 6) if L1_mm is None else np.asarray(L1_mm, dtype=float)
-    rs = np.linspace(*RATIO_RANGE, 6) if ratios is None else np.asarray(ratios, dtype=float)
+    """Every (L1, L2 = ratio L1) of the grid for the design's n (default :data:`GRID_POINTS` squared
+    over L1 40..150 mm and L2/L1 0.25..0.7), in row order."""
+    L1s = np.linspace(*L1_RANGE_MM, GRID_POINTS) if L1_mm is None else np.asarray(L1_mm, dtype=float)
+    rs = np.linspace(*RATIO_RANGE, GRID_POINTS) if ratios is None else np.asarray(ratios, dtype=float)
     out = []
     for r in rs:
         for L1 in L1s:

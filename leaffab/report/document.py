@@ -123,17 +123,17 @@ def _layers_section(fab, manifest) -> H.Section:
 
 
 def _space_section(design, progress) -> tuple[H.Section, dict]:
-    """Where this design family cuts: ``leaffab cut`` tried on a 6 x 6 grid of (L1, L2) for the
-    design's n with its own stack and settings (issue 10)."""
-    from leaffab.fabrication.design_space import cut_map, success_rate
+    """Where this design family cuts: ``leaffab cut`` tried on a grid of (L1, L2) for the design's n
+    with its own stack and settings (issue 10)."""
+    from leaffab.fabrication.design_space import GRID_POINTS, cut_map, success_rate
     from leaffab.report.space_figure import space_figure
 
-    progress("report: design space (36 trial cuts)")
+    progress(f"report: design space ({GRID_POINTS ** 2} trial cuts)")
     points = cut_map(design)
     p = design.pattern
     svg = space_figure(points, n=p.n_cell, L1_mm=p.L1_mm, L2_mm=p.L2_mm)
     rate = success_rate(points)
-    body = (f"<p><code>leaffab cut</code> tried on a 6 x 6 grid of L1 = 40 to 150 mm and L2/L1 = 0.25 to 0.7 for "
+    body = (f"<p><code>leaffab cut</code> tried on a {GRID_POINTS} x {GRID_POINTS} grid of L1 = 40 to 150 mm and L2/L1 = 0.25 to 0.7 for "
             f"n = {p.n_cell}, with this design's layers and fabrication settings on a sheet large enough: "
             f"{100 * rate:.0f} % of them cut. A refused design is refused for a physical reason, which "
             "<code>leaffab cut</code> names together with a change that makes it cut.</p>")
