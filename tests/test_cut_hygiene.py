@@ -61,10 +61,10 @@ def out(tmp_path_factory):
 @pytest.fixture(scope="module")
 def raw(tmp_path_factory):
     """The same cut with the hygiene step switched off: what the boolean operations leave."""
-    import leaffab.fabrication.cutset as cutset
+    import leaffab.fabrication.finish as finish
 
     mp = pytest.MonkeyPatch()
-    mp.setattr(cutset, "clean_polygon", lambda p, barb_mm, neighbours=(): p)
+    mp.setattr(finish, "clean_polygon", lambda p, barb_mm, neighbours=(): p)
     try:
         return cut_folder(tmp_path_factory, template_path("paper-prototype"))
     finally:

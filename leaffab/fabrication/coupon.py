@@ -24,12 +24,11 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from shapely.geometry import Polygon, box
+from shapely.geometry import box
 
 from leaffab.energy.perforation import Perforation, perforate_span
 from leaffab.errors import LeaffabError, naming_design_file
 from leaffab.fabrication.adhesive import adhesive_pieces, liner_layers, liner_strips
-from leaffab.fabrication.carrier import snip_lines
 from leaffab.fabrication.comb import crease_cut
 from leaffab.fabrication.frames import CreaseFrame
 from leaffab.fabrication.hinge import hinge_pieces
@@ -84,8 +83,8 @@ def _fabricate(design, *, gaps_mm, role, width_mm, flap_length_mm, kerf_mm) -> C
     from leaffab.fabrication.carrier import carrier_for
     from leaffab.fabrication.collision import check_crease, pet_adhesive_names
     from leaffab.fabrication.cutset import LayerCut
-    from leaffab.fabrication.hygiene import MIN_EDGE_MM, clean_polygon
-    from leaffab.fabrication.kerf import check_features, check_pieces, offset_polygon, shorten_line, snap
+    from leaffab.fabrication.finish import finish_layers
+    from leaffab.fabrication.kerf import check_features
     from leaffab.fabrication.marks import check_sheet, marks_for
     from leaffab.fabrication.plan import laminate_plan
     from leaffab.limits import check_kerf
@@ -208,32 +207,14 @@ def _fabricate(design, *, gaps_mm, role, width_mm, flap_length_mm, kerf_mm) -> C
     marks = marks_for(bounds, longest, hole_diameter_mm=fab.pin_diameter_mm + fab.pin_clearance_mm)
     check_sheet(marks, fab.sheet_mm)
 
-    # kerf and hygiene exactly as the leaf's layers get them (cutset._fabricate)
-    h = kerf / 2
-    barb = max(kerf, MIN_EDGE_MM)
-
-    def tidy(p):
-        return snap(clean_polygon(snap(p), barb_mm=barb))
-
-    def tidy_parts(polys):
-        return tuple(q for p in polys for q in getattr(tidy(p), "geoms", [tidy(p)]) if q.area > 0)
-
     def same_coupon(i, j):
         return plans[i // 2].frames[0].label if i // 2 == j // 2 else None
 
-    layers = []
-    for lc in nominal:
-        pieces = tuple(tidy(p) for p in lc.pieces)
-        comp = tuple(clean_polygon(offset_polygon(p, h), barb_mm=0.0) for p in pieces)
+    def between(lc):
         per_flap = lc.layer.role == "panel" or (lc.layer.role == "adhesive" and lc.layer.name not in pet_glue)
-        check_pieces(kerf, lc.layer.name, lc.names, pieces, comp, between=same_coupon if per_flap else None)
-        waste = tuple(clean_polygon(offset_polygon(p, -h), barb_mm=0.0) for p in tidy_parts(lc.waste))
-        if any(wp.is_empty or not isinstance(wp, Polygon) for wp in waste):
-            raise LeaffabError(f"[fabrication] kerf_mm {kerf:g}: on layer {lc.layer.name} the slot around a strip is "
-                               "narrower than the kerf")
-        layers.append(LayerCut(lc.layer, comp, lc.names, tuple(shorten_line(ln, h) for ln in lc.lines),
-                               tuple(clean_polygon(offset_polygon(p, h), barb_mm=0.0) for p in tidy_parts(lc.liner)),
-                               waste, tuple(snip_lines(p, t, h) for p, t in zip(comp, lc.tabs))))
+        return same_coupon if per_flap else None
+
+    _, layers = finish_layers(nominal, kerf_mm=kerf, between=between)  # exactly as the leaf's layers
     return CouponSet(design, role, float(w), float(a), tuple(float(g) for g in gaps_mm), tuple(perforations), gaps,
                      math.degrees(valley), math.degrees(mountain), marks, kerf, tuple(layers), tuple(labels), has_pet,
                      tuple(plans))

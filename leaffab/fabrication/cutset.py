@@ -10,18 +10,12 @@ from shapely.geometry import Polygon
 
 from leaffab.errors import LeaffabError, naming_design_file
 from leaffab.fabrication.adhesive import adhesive_pieces, liner_layers, liner_strips
-from leaffab.fabrication.carrier import carrier_for, snip_lines
+from leaffab.fabrication.carrier import carrier_for
 from leaffab.fabrication.collision import check_crease, pet_adhesive_names
 from leaffab.fabrication.comb import crease_cut
+from leaffab.fabrication.finish import finish_layers
 from leaffab.fabrication.hinge import hinge_pieces
-from leaffab.fabrication.hygiene import MIN_EDGE_MM, clean_polygon
-from leaffab.fabrication.kerf import (
-    check_features,
-    check_pieces,
-    offset_polygon,
-    shorten_line,
-    snap,
-)
+from leaffab.fabrication.kerf import check_features
 from leaffab.fabrication.marks import check_sheet, marks_for
 from leaffab.fabrication.names import crease_between, panel_label
 from leaffab.fabrication.panels import panel_pieces
@@ -189,44 +183,13 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
                       hole_diameter_mm=fab.pin_diameter_mm + fab.pin_clearance_mm)
     check_sheet(marks, fab.sheet_mm)
 
-    h = kerf / 2
-    barb = max(kerf, MIN_EDGE_MM)
-
-    def tidy(p, neighbours=()):
-        return snap(clean_polygon(snap(p), barb_mm=barb, neighbours=neighbours))
-
-    def tidy_pieces(polys):
-        # each piece keeps the barb width from the others as they are written (those before it
-        # already tidied), so a folded corner never closes a gap the kerf rule allows
-        raw = [snap(p) for p in polys]
-        done = []
-        for i in range(len(raw)):
-            done.append(tidy(raw[i], done + raw[i + 1:]))
-        return tuple(done)
-
-    def tidy_parts(polys):
-        # waste and liner pieces may be split where the 1 nm grid closes a hair-thin neck: each part
-        # is then cut on its own
-        return tuple(q for p in polys for q in getattr(tidy(p), "geoms", [tidy(p)]) if q.area > 0)
-
-    nominal = [LayerCut(lc.layer, tidy_pieces(lc.pieces), lc.names, lc.lines,
-                        tidy_parts(lc.liner), tidy_parts(lc.waste), lc.tabs)
-               for lc in nominal]
-    compensated = []
-    for lc in nominal:
-        pieces = tuple(clean_polygon(offset_polygon(p, h), barb_mm=0.0) for p in lc.pieces)
+    def between(lc):
         per_panel = lc.layer.role == "panel" or (lc.layer.role == "adhesive" and lc.layer.name not in pet_glue)
-        check_pieces(kerf, lc.layer.name, lc.names, lc.pieces, pieces,
-                     between=(lambda i, j: crease_between(frames, i, j)) if per_panel else None)
-        waste = tuple(clean_polygon(offset_polygon(p, -h), barb_mm=0.0) for p in lc.waste)
-        if any(w.is_empty or not isinstance(w, Polygon) for w in waste):
-            raise LeaffabError(f"[fabrication] kerf_mm {kerf:g}: on layer {lc.layer.name} the slot around a strip is "
-                               "narrower than the kerf")
-        compensated.append(LayerCut(lc.layer, pieces, lc.names, tuple(shorten_line(ln, h) for ln in lc.lines),
-                                    tuple(clean_polygon(offset_polygon(p, h), barb_mm=0.0) for p in lc.liner),
-                                    waste, tuple(snip_lines(p, t, h) for p, t in zip(pieces, lc.tabs))))
+        return (lambda i, j: crease_between(frames, i, j)) if per_panel else None
+
+    nominal, compensated = finish_layers(nominal, kerf_mm=kerf, between=between)
     return Fabrication(design, pattern, frames, stack, ranges, gaps, half_widths, layouts, strips, marks, kerf,
-                       tuple(nominal), tuple(compensated), plan)
+                       nominal, compensated, plan)
 
 
 def cut_outputs(design, *, formats=("dxf", "svg"), kerf_mm: float | None = None, fab: Fabrication | None = None,
