@@ -163,6 +163,13 @@ def test_design_upload_round_trips_through_the_download(client):
     assert design_from_dict(tomllib.loads(toml.text)) == design_from_dict(doc["design"])
 
 
+def test_a_design_saved_with_a_byte_order_mark_uploads_as_it_loads_from_disk(client):
+    # Windows editors write UTF-8 with a BOM; leaffab's loader takes it, so the page must too
+    text = b"\xef\xbb\xbf" + template_path("theory-identical-kappa").read_bytes()
+    up = client.post("/api/upload/design?name=theory.toml", content=text).json()
+    assert "errors" not in up and up["design"]["pattern"]["n_cell"] == 5
+
+
 def test_a_broken_design_upload_is_refused_with_the_loader_message(client):
     r = client.post("/api/upload/design?name=x.toml", content=b"[pattern]\nn_cell = 1\nL1_mm = 1\nL2_mm = 1\n")
     (err,) = r.json()["errors"]

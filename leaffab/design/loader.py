@@ -84,15 +84,18 @@ def load_design(path: str | Path) -> Design:
     (5, 70.0, 30.0)
     """
     p = Path(path)
-    raw = read_input(p, what="design file")
+    return design_from_dict(parse_toml(read_input(p, what="design file"), where=str(p)), source=p)
+
+
+def parse_toml(raw: bytes, *, where: str) -> dict[str, Any]:
+    """The TOML table of a design file's bytes; ``where`` names the file in errors."""
     try:
         # utf-8-sig: Windows editors save UTF-8 with a byte-order mark, which TOML itself does not allow.
-        data = tomllib.loads(raw.decode("utf-8-sig"))
+        return tomllib.loads(raw.decode("utf-8-sig"))
     except UnicodeDecodeError:
-        raise LeaffabError(f"{p}: not a TOML file (not UTF-8 text)") from None
+        raise LeaffabError(f"{where}: not a TOML file (not UTF-8 text)") from None
     except tomllib.TOMLDecodeError as exc:
-        raise LeaffabError(f"{p}: not a valid TOML file: {exc}") from None
-    return design_from_dict(data, source=p)
+        raise LeaffabError(f"{where}: not a valid TOML file: {exc}") from None
 
 
 def _where(source: Path | None) -> str:

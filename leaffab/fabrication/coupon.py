@@ -84,10 +84,9 @@ def _fabricate(design, *, gaps_mm, role, width_mm, flap_length_mm, kerf_mm) -> C
     from leaffab.fabrication.collision import check_crease, pet_adhesive_names
     from leaffab.fabrication.cutset import LayerCut
     from leaffab.fabrication.finish import finish_layers
-    from leaffab.fabrication.kerf import check_features
+    from leaffab.fabrication.kerf import check_features, kerf_for
     from leaffab.fabrication.marks import check_sheet, marks_for
     from leaffab.fabrication.plan import laminate_plan
-    from leaffab.limits import check_kerf
     from leaffab.pattern import pattern_for
 
     cal = design.calibration
@@ -107,10 +106,7 @@ def _fabricate(design, *, gaps_mm, role, width_mm, flap_length_mm, kerf_mm) -> C
 
     fab = design.fabrication
     comb = fab.comb
-    kerf = fab.kerf_mm if kerf_mm is None else float(kerf_mm)
-    if not (kerf >= 0 and math.isfinite(kerf)):
-        raise LeaffabError(f"--kerf {kerf_mm}: expected a kerf width >= 0 mm")
-    check_kerf(kerf, "--kerf" if kerf_mm is not None else "[fabrication] kerf_mm")
+    kerf = kerf_for(design, kerf_mm)
     # The leaf's own plan: its fold ranges (from the springs with the PET covered lengths) and
     # whether its creases of this role got teeth.
     leaf = laminate_plan(design, pattern_for(design)).plan

@@ -3,19 +3,18 @@ and after kerf compensation, and the files they become."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from shapely.geometry import Polygon
 
-from leaffab.errors import LeaffabError, naming_design_file
+from leaffab.errors import naming_design_file
 from leaffab.fabrication.adhesive import adhesive_pieces, liner_layers, liner_strips
 from leaffab.fabrication.carrier import carrier_for
 from leaffab.fabrication.collision import check_crease, pet_adhesive_names
 from leaffab.fabrication.comb import crease_cut
 from leaffab.fabrication.finish import finish_layers
 from leaffab.fabrication.hinge import hinge_pieces
-from leaffab.fabrication.kerf import check_features
+from leaffab.fabrication.kerf import check_features, kerf_for
 from leaffab.fabrication.marks import check_sheet, marks_for
 from leaffab.fabrication.names import crease_between, panel_label
 from leaffab.fabrication.panels import panel_pieces
@@ -89,12 +88,9 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
 
     fab = design.fabrication
     comb = fab.comb
-    kerf = fab.kerf_mm if kerf_mm is None else float(kerf_mm)
-    if not (kerf >= 0 and math.isfinite(kerf)):
-        raise LeaffabError(f"--kerf {kerf_mm}: expected a kerf width >= 0 mm")
-    from leaffab.limits import check_comb_teeth, check_cut_file_perforations, check_kerf
+    kerf = kerf_for(design, kerf_mm)
+    from leaffab.limits import check_comb_teeth, check_cut_file_perforations
 
-    check_kerf(kerf, "--kerf" if kerf_mm is not None else "[fabrication] kerf_mm")
     pattern = pattern_for(design)
     # Before any geometry: the comb's size grows with crease length / tooth pitch.
     check_comb_teeth(float(sum(pattern.edge_lengths_mm[e] for e, r in enumerate(pattern.edges_role)

@@ -22,6 +22,18 @@ from leaffab.errors import LeaffabError
 GRID_MM = 1e-6
 
 
+def kerf_for(design, kerf_mm: float | None = None) -> float:
+    """The kerf a cut uses: ``kerf_mm`` (the ``--kerf`` flag) when given, else the design's
+    ``[fabrication].kerf_mm``; refused when negative, not finite or below the smallest kerf."""
+    from leaffab.limits import check_kerf
+
+    kerf = design.fabrication.kerf_mm if kerf_mm is None else float(kerf_mm)
+    if not (kerf >= 0 and math.isfinite(kerf)):
+        raise LeaffabError(f"--kerf {kerf_mm}: expected a kerf width >= 0 mm")
+    check_kerf(kerf, "--kerf" if kerf_mm is not None else "[fabrication] kerf_mm")
+    return kerf
+
+
 def snap(poly: Polygon) -> Polygon:
     """The polygon on a 1 nm grid: boolean operations leave edges of ~1e-16 mm where three
     boundaries meet at one point (a PET strip's tip), and a mitred offset would blunt such a

@@ -252,14 +252,10 @@ def parse_design_upload(content: bytes, label: str) -> dict:
     """An uploaded design file, validated, as the page's design table. Its ``[calibration].data``
     keeps only the file name: the page must upload that file too."""
     from leaffab.design import design_from_dict
+    from leaffab.design.loader import parse_toml
 
     where = safe_name(label, "design.toml")
-    try:
-        data = tomllib.loads(content.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise LeaffabError(f"{where}: not a TOML file (not UTF-8 text)") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise LeaffabError(f"{where}: not a valid TOML file: {exc}") from None
+    data = parse_toml(content, where=where)
     cal = data.get("calibration")
     if isinstance(cal, dict) and isinstance(cal.get("data"), str):
         data["calibration"] = {**cal, "data": safe_name(cal["data"])}
