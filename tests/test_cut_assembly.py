@@ -62,6 +62,24 @@ def test_weeding_of_the_bottom_paper_counts_the_chips_the_file_leaves(out, text,
     assert len(top) == 0 and "waste chips" not in text
 
 
+def test_the_bottom_papers_band_waste_inside_the_leaf_is_lifted_out_after_the_leaf_is_cut_free(out, text, manifest):
+    # From the files alone: the nylon outline (the leaf cut free) less the paper_bottom pieces,
+    # both taken back to their designed size (kerf/2 inwards), is the waste web that stays in the
+    # crease bands; assembly.md names it in the step after the leaf is cut free, with its area.
+    h = manifest["kerf_mm"] / 2
+    _, nylon, *_ = read_dxf(out / "nylon.dxf")
+    _, paper, *_ = read_dxf(out / "paper_bottom.dxf")
+    (outline,) = [p.buffer(-h, join_style="mitre") for p in nylon["CUT"]]
+    rest = outline.difference(union_all([p.buffer(-h, join_style="mitre") for p in paper["CUT"]]))
+    parts = [p for p in getattr(rest, "geoms", [rest]) if p.area >= 0.01]
+    assert len(parts) == 1  # every band of the leaf meets the others at O: one web
+    step = _step(text, "Turn the leaf over")
+    assert "`paper_bottom` sheet leaves one web of waste" in step
+    (area,) = re.findall(r"\((\d+) mm\^2\)", step)
+    assert float(area) == pytest.approx(sum(p.area for p in parts), abs=1.0)
+    assert text.index("Cut the leaf free") < text.index("Turn the leaf over")
+
+
 def test_layer_waste_counts_the_chips_a_file_leaves_where_it_does_leave_some(tmp_path):
     # Bars meeting at joints one kerf wide (burnt through) enclose three squares of waste, inner
     # sides 10, 0.3 and 0.15 mm; the beam takes kerf/2 = 0.05 mm off each side, leaving chips of

@@ -45,6 +45,17 @@ def layer_waste(lc, frame_mm, kerf_mm: float) -> Waste:
     return Waste(len(loose), min((p.area for p in loose), default=0.0))
 
 
+def waste_under_hinge(lc, hinge_outline) -> tuple[int, float]:
+    """(pieces, total area mm^2) of a panel layer's waste (as designed) that lies inside the
+    hinge's outline: joined to the sheet while the stack is built, it comes loose in the crease
+    bands, where no adhesive holds it, once the leaf is cut free along that outline."""
+    import shapely
+
+    rest = hinge_outline.difference(shapely.union_all(list(lc.pieces)))
+    loose = [p for p in getattr(rest, "geoms", [rest]) if p.area >= 0.01]
+    return len(loose), sum(p.area for p in loose)
+
+
 def _stack_line(stack) -> str:
     return ", ".join(f"`{s.name}` ({s.spec.material}, {s.spec.thickness_mm:g} mm)" for s in stack)
 
@@ -164,5 +175,15 @@ def assembly_markdown(fab) -> str:
                          "(`tab_snip_lines_mm` in `manifest.json`) and lift the carrier sheet off the pins.")
     steps.append(f"Cut the leaf free on the stack along the `{hinge.name}` outline ({f'`{hinge.name}.dxf`'}, only "
                  f"`CUT`: {ON_STACK_OFF}), lift it off the pins and remove the frame.")
+    outline = by_name[hinge.name].pieces[0]
+    for s in stack[:hinge.index]:
+        if s.role != "panel":
+            continue
+        pieces, area = waste_under_hinge(by_name[s.name], outline)
+        if pieces:
+            what = "one web of waste" if pieces == 1 else f"{pieces} pieces of waste"
+            steps.append(f"Turn the leaf over: the `{s.name}` sheet leaves {what} ({area:.0f} mm^2) in the crease "
+                         f"bands under the `{hinge.name}`, cut free with the leaf. No adhesive holds it: lift it out "
+                         "whole, so every band is bare hinge and folds freely.")
     lines += [f"{i}. {t}" for i, t in enumerate(steps, 1)]
     return "\n".join(lines) + "\n"
