@@ -66,6 +66,11 @@ def require_suffix(path: str, suffixes: tuple[str, ...], option: str) -> Path:
     return p
 
 
+def add_ball_mass_argument(parser) -> None:
+    """``--ball-mass G`` of the commands that drop a ball (predict, drop, window)."""
+    parser.add_argument("--ball-mass", type=float, metavar="G", help="ball mass (g); default: the design's [ball] mass_g")
+
+
 def add_calibration_arguments(parser) -> None:
     parser.add_argument(
         "--calibration",

@@ -17,7 +17,7 @@ def register(sub) -> None:
     p.add_argument("--offset-mm", type=float, default=0.0, metavar="X",
                    help="signed horizontal distance of the ball's centre from O (mm), positive towards cell 1's axis; see the README "
                    "for what the model assumes off centre")
-    p.add_argument("--ball-mass", type=float, metavar="G", help="ball mass (g); default: the design's [ball] mass_g")
+    common.add_ball_mass_argument(p)
     p.add_argument("--time-limit", type=float, default=2.0, metavar="S", help="simulated time limit (s, <= 10)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--plot", metavar="FILE", help="write the time series figure (.png, .svg or .pdf)")

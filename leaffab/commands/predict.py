@@ -12,7 +12,7 @@ def register(sub) -> None:
                        "propagates the calibration's standard errors (95 %%).")
     common.add_design_argument(p)
     common.add_calibration_arguments(p)
-    p.add_argument("--ball-mass", type=float, metavar="G", help="ball mass (g); default: the design's [ball] mass_g")
+    common.add_ball_mass_argument(p)
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(run=run)
 

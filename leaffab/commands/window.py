@@ -12,7 +12,7 @@ def register(sub) -> None:
                        "up to 3 h_trigger (at most 10 m) and is null if no height up to there escapes.")
     common.add_design_argument(p)
     common.add_calibration_arguments(p)
-    p.add_argument("--ball-mass", type=float, metavar="G", help="ball mass (g); default: the design's [ball] mass_g")
+    common.add_ball_mass_argument(p)
     p.add_argument("--no-sensitivity", action="store_true",
                    help="skip the sensitivity runs (about two thirds of the time); 'sensitivity' is then []")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
