@@ -19,6 +19,7 @@ from pathlib import Path
 
 from leaffab import atomic
 from leaffab.design import Design
+from leaffab.progress import Progress, Steps, silent
 
 
 def _json(obj) -> bytes:
@@ -26,11 +27,12 @@ def _json(obj) -> bytes:
 
 
 def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None = None, dxf_version: str = "R2010",
-                  progress=lambda message: None) -> tuple[dict[str, bytes], list[str]]:
+                  progress: Progress = silent) -> tuple[dict[str, bytes], list[str]]:
     """(file name -> contents for every output, notes for the user) of :func:`build`.
 
     ``formats`` and ``dxf_version`` are those of ``leaffab cut``; ``fold_to`` that of ``leaffab
-    pattern`` (None: the closed stable state)."""
+    pattern`` (None: the closed stable state). ``progress`` hears ``build i/N: step`` for each step
+    and the report's counted stages inside its step (:mod:`leaffab.progress`)."""
     from leaffab.exports.fold_target import chosen_fold_target, target_fold_json
     from leaffab.fabrication.cutset import cut_outputs, fabricate
     from leaffab.pattern import pattern_for
@@ -40,7 +42,8 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
     from leaffab.report.document import make_report
 
     notes: list[str] = []
-    progress("crease pattern")
+    steps = Steps(progress, "build", 4 if design.calibration is None else 5)
+    steps.start("crease pattern")
     pattern = pattern_for(design)
     title = f"{design.name} crease pattern"
     target, note = chosen_fold_target(design, fold_to, pattern=pattern)
@@ -50,7 +53,7 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
         "pattern.fold": target_fold_json(pattern, target, title=title).encode(),
         "pattern.svg": crease_pattern_svg(pattern, title=title),
     }
-    progress("cut files")
+    steps.start("cut files")
     fab = fabricate(design)
     cut = cut_outputs(design, fab=fab, formats=formats, dxf_version=dxf_version)
     clash = sorted(set(cut) & set(outputs))
@@ -60,7 +63,7 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
 
     values = result = None
     if design.calibration is not None:
-        progress("calibration")
+        steps.start("calibration")
         from leaffab.calibration.plot import calibration_figure
 
         result = design_calibration(design)
@@ -70,24 +73,24 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
     else:
         notes.append("no [calibration] section: the PET creases use the design's own stiffness and rest angle")
 
-    progress("prediction")
+    steps.start("prediction")
     try:
         outputs["prediction.json"] = _json(predict(design, values).to_json_dict())
     except NotBistableError as exc:
         notes.append(f"no prediction.json: {exc}")
-    progress("report")
-    rep = make_report(design, calibration=values, calibration_result=result, fabrication=fab, progress=progress)
+    rep = make_report(design, calibration=values, calibration_result=result, fabrication=fab,
+                      progress=steps.start("report"))
     outputs["report.html"] = rep.html.encode()
     outputs["report.json"] = _json(rep.data)
     return outputs, notes
 
 
-def build(design: Design, outdir: Path, *, protect: tuple[Path, ...] = (), progress=lambda message: None,
+def build(design: Design, outdir: Path, *, protect: tuple[Path, ...] = (), progress: Progress = silent,
           **options) -> tuple[list[Path], list[str]]:
     """Write every output for ``design`` into ``outdir``; returns (written paths, notes).
     ``options`` are those of :func:`build_outputs`."""
     outputs, notes = build_outputs(design, progress=progress, **options)
-    progress(f"writing {len(outputs)} files to {outdir}")
+    progress(f"build: writing {len(outputs)} files to {outdir}")
     atomic.pause_point("rendered")
     written, publish_notes = atomic.publish_folder(outdir, outputs, protect=protect)
     return written, notes + publish_notes

@@ -61,10 +61,21 @@ def build_parser() -> argparse.ArgumentParser:
         "calibration and drop-trigger prediction. Lengths in mm, angles in degrees.",
     )
     parser.add_argument("--version", action="version", version=f"leaffab {__version__}")
+    _add_progress_arguments(parser, default=False)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
         importlib.import_module(f"leaffab.commands.{name}").register(sub)
+    for command in sub.choices.values():  # also after the command: `leaffab build --quiet`
+        _add_progress_arguments(command, default=argparse.SUPPRESS)
     return parser
+
+
+def _add_progress_arguments(parser, *, default) -> None:
+    parser.add_argument("-q", "--quiet", action="store_true", default=default,
+                        help="show no progress (progress shows on a terminal only, on stderr)")
+    parser.add_argument("--progress-json", action="store_true", default=default,
+                        help="write progress as one JSON object per line on stderr, prefixed 'leaffab: progress ' "
+                        "(for programs that run leaffab)")
 
 
 @contextlib.contextmanager
@@ -134,7 +145,13 @@ def _run(argv: list[str] | None) -> int:
             parser.print_help(sys.stderr)
             return 2
         _check_paths(args)
-        code = int(args.run(args) or 0)
+        from leaffab.commands.progressbar import progress_for
+
+        args.progress = progress_for(sys.stderr, quiet=args.quiet, as_json=args.progress_json)
+        try:
+            code = int(args.run(args) or 0)
+        finally:
+            args.progress.close()
         sys.stdout.flush()
         return code
     except LeaffabError as exc:
