@@ -73,7 +73,7 @@ def test_drop_takes_the_loss_factor_from_cal_json(run_cli, tmp_path):
                          "-o", cal)
     assert code == 0
     eta = json.loads(cal.read_text())["loss_factor"]["value"]
-    code, out, _ = run_cli("drop", template_path("paper-prototype"), "--height", "0.5", "--calibration", cal)
+    code, out, _ = run_cli("drop", template_path("paper-prototype"), "--height", "500", "--calibration", cal)
     assert code == 0 and f"loss factor       {eta:.3g} (CAL.json loss_factor" in out
-    code, out, _ = run_cli("drop", template_path("paper-prototype"), "--height", "0.5", "--no-calibration")
+    code, out, _ = run_cli("drop", template_path("paper-prototype"), "--height", "500", "--no-calibration")
     assert code == 0 and "loss factor       0.1 (default (a guess))" in out

@@ -108,7 +108,7 @@ def test_predict_refuses_an_infinite_ball_mass(run_cli, tmp_path):
 
 
 def test_tune_refuses_an_infinite_min_gap_and_writes_no_design(run_cli, tmp_path):
-    _assert_refused(run_cli, ["tune", template_path("paper-prototype"), "--target-height", "0.3", "--min-gap",
+    _assert_refused(run_cli, ["tune", template_path("paper-prototype"), "--target-height", "300", "--min-gap",
                               "inf", "-o", tmp_path / "t.toml"], tmp_path, mentions="--min-gap")
 
 
@@ -175,4 +175,4 @@ def test_errors_about_design_values_found_while_cutting_name_the_design_file(tmp
     assert code == 2
     assert err.startswith(f"leaffab: error: {design}: [fabrication] sheet_mm") and err.count("\n") == 1
     code, _, err = run_cli("cut", design, "-o", tmp_path / "out", "--kerf", "-1")
-    assert code == 2 and err.startswith("leaffab: error: --kerf")  # an option error names the option only
+    assert code == 2 and err.startswith("leaffab: error: argument --kerf:")  # an option error names the option only

@@ -125,7 +125,7 @@ def test_manifest_predict_and_tune_use_one_w_eff(tmp_path, run_cli):
     assert code == 0, err
     pred = json.loads(out)
     assert [c["w_eff_mm"] for c in manifest["pet_creases"]] == pytest.approx(pred["pet_w_eff_mm"], abs=1e-4)
-    code, out, err = run_cli("tune", design, "--target-height", "0.3", "--json")
+    code, out, err = run_cli("tune", design, "--target-height", "300", "--json")
     assert code == 0, err
     tuned = json.loads(out)
     # the design's own gap is one of tune's options, with predict's threshold (same w_eff)

@@ -212,7 +212,7 @@ def test_drop_json_contract_and_outcomes(run_cli):
 
     design = template_path("paper-prototype")
     outcomes = {}
-    for h in ("0.4", "0.75", "1.2"):
+    for h in ("400", "750", "1200"):
         code, out, _ = run_cli("drop", design, "--height", h, "--json")
         assert code == 0
         doc = json.loads(out)
@@ -223,9 +223,9 @@ def test_drop_json_contract_and_outcomes(run_cli):
         total = np.array(s["E_mech_J"]) + np.array(s["E_lost_J"])
         assert np.ptp(total) / total[0] < 1e-6
         outcomes[h] = doc["outcome"]
-    assert outcomes["0.4"] == "no_trigger"
-    assert outcomes["0.75"] == "grasp"
-    assert outcomes["1.2"] == "trigger_no_hold"
+    assert outcomes["400"] == "no_trigger"
+    assert outcomes["750"] == "grasp"
+    assert outcomes["1200"] == "trigger_no_hold"
 
 
 def test_not_bistable_design_is_a_clear_error_not_a_hang(run_cli, write_design):
@@ -238,16 +238,16 @@ def test_not_bistable_design_is_a_clear_error_not_a_hang(run_cli, write_design):
         kappa = 10.0
         rest_angle_deg = 0.0
     """)
-    for cmd in (("drop", path, "--height", "0.5"), ("window", path)):
+    for cmd in (("drop", path, "--height", "500"), ("window", path)):
         code, out, err = run_cli(*cmd)
         assert code == 2
         assert err.startswith("leaffab: error:") and "not bistable" in err and err.count("\n") == 1
 
 
-@pytest.mark.parametrize("args, word", [(("--height", "50"), "--height"), (("--height", "nan"), "--height"),
-                                        (("--height", "0.5", "--time-limit", "100"), "time limit"),
-                                        (("--height", "0.01"), "apex"),
-                                        (("--height", "0.5", "--offset-mm", "500"), "--offset-mm")])
+@pytest.mark.parametrize("args, word", [(("--height", "50m"), "--height"), (("--height", "nan"), "--height"),
+                                        (("--height", "500", "--time-limit", "100"), "time limit"),
+                                        (("--height", "10mm"), "apex"),
+                                        (("--height", "500", "--offset-mm", "500"), "--offset-mm")])
 def test_absurd_inputs_are_refused_up_front(run_cli, args, word):
     from leaffab.resources import template_path
 

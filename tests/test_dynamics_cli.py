@@ -32,7 +32,7 @@ def test_report_without_window_flag_has_no_window_section(run_cli, tmp_path):
 
 def test_tune_target_window_picks_the_largest_margin_and_the_tuned_design_holds_the_drop(run_cli, tmp_path):
     tuned = tmp_path / "tuned.toml"
-    code, out, err = run_cli("tune", template_path("paper-prototype"), "--target-window", "0.6", "--json",
+    code, out, err = run_cli("tune", template_path("paper-prototype"), "--target-window", "600", "--json",
                              "-o", tuned)
     assert code == 0, err
     doc = json.loads(out)
@@ -40,6 +40,6 @@ def test_tune_target_window_picks_the_largest_margin_and_the_tuned_design_holds_
     assert best["margin_log"] == max(t["margin_log"] for t in doc["tried"] if t["margin_log"] is not None)
     assert best["h_trigger_m"] < 0.6 < best["h_escape_m"]
     # a second route: simulate the drop itself on the tuned design
-    code, out, err = run_cli("drop", tuned, "--height", "0.6", "--json")
+    code, out, err = run_cli("drop", tuned, "--height", "600", "--json")
     assert code == 0, err
     assert json.loads(out)["outcome"] == "grasp"

@@ -152,7 +152,7 @@ def test_tune_returns_the_reachable_gap_nearest_the_target_by_exhaustive_scan():
 
 def test_tune_cli_writes_a_design_whose_prediction_is_the_tuned_threshold(tmp_path, run_cli):
     out = tmp_path / "tuned.toml"
-    code, stdout, err = run_cli("tune", template_path("paper-prototype"), "--target-height", "0.45", "-o", out, "--json")
+    code, stdout, err = run_cli("tune", template_path("paper-prototype"), "--target-height", "450", "-o", out, "--json")
     assert code == 0, err
     tuned = json.loads(stdout)
     assert set(tuned) >= {"gap_mm", "threshold_height_m", "target_height_m", "nearest"}

@@ -15,7 +15,7 @@ HELP = ("build everything for a design into one folder (crease pattern FOLD and 
 
 def register(sub) -> None:
     p = sub.add_parser("build", help=HELP, description=HELP + ".")
-    common.add_design_argument(p, optional=True)
+    common.add_design_argument(p)
     p.add_argument("-o", "--output", default="leaffab-out", metavar="OUTDIR",
                    help="output folder (default: ./leaffab-out)")
     add_format_arguments(p)
@@ -32,7 +32,7 @@ def run(args) -> int:
     formats = parse_formats(args.format)
     outdir = Path(args.output)  # an empty -o is refused by the CLI, never read as "."
     design = common.load(args)
-    written, notes = build(design, outdir, protect=common.inputs(args, design), progress=common.progress,
+    written, notes = build(design, outdir, protect=common.inputs(args, design), progress=common.progress(args),
                            formats=formats, fold_to=args.fold_to, dxf_version=args.dxf_version)
     for path in written:
         print(path)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from leaffab.commands import common
+from leaffab.commands.quantities import design_option
 
 HELP = "fit crease stiffness per width and rest angle to a cyclic single-crease test"
 
@@ -27,7 +28,8 @@ def register(sub) -> None:
     p.add_argument("--width", type=_widths, required=True, metavar="MM[,MM...]",
                    help="effective crease width w_eff of the sample (mm): the width the coupon's manifest states "
                    "(for an unperforated sample its full width); one value for every file, or one per file")
-    p.add_argument("--flap-length", type=float, metavar="MM", help="flap length a of the fixture (mm)")
+    p.add_argument("--flap-length", type=design_option("calibration", "flap_length_mm", "--flap-length"), metavar="MM",
+                   help="flap length a of the fixture (mm, or with its unit: 20mm, 2cm)")
     p.add_argument("--initial-angle", type=float, metavar="DEG",
                    help="fold angle at zero displacement (deg, in (0, 180))")
     add_role_flags(p)
@@ -53,10 +55,11 @@ def add_role_flags(p) -> None:
 def _widths(text: str) -> tuple[float, ...]:
     from leaffab.errors import LeaffabError
 
-    try:
-        out = tuple(float(t) for t in text.split(",") if t.strip())
-    except ValueError:
-        raise LeaffabError(f"--width {text}: expected a width in mm, or comma-separated widths, one per file") from None
+    from leaffab.commands.quantities import lengths, schema_range
+
+    if not text.strip(","):
+        raise LeaffabError("--width: give the sample width in mm")
+    out = lengths(text, schema_range("calibration", "width_mm"), "[calibration] width_mm", "--width")
     if not out:
         raise LeaffabError("--width: give the sample width in mm")
     return out

@@ -9,16 +9,10 @@ from pathlib import Path
 from leaffab.errors import LeaffabError
 
 
-def add_design_argument(parser, *, optional: bool = False) -> None:
-    if optional:
-        parser.add_argument(
-            "design",
-            nargs="?",
-            metavar="DESIGN",
-            help="design file (TOML); default: the bundled paper prototype",
-        )
-    else:
-        parser.add_argument("design", metavar="DESIGN", help="design file (TOML)")
+def add_design_argument(parser) -> None:
+    """``DESIGN``: every command that takes one defaults to the bundled paper prototype."""
+    parser.add_argument("design", nargs="?", metavar="DESIGN",
+                        help="design file (TOML); default: the bundled paper prototype")
 
 
 def design_path(args) -> Path:
@@ -68,7 +62,12 @@ def require_suffix(path: str, suffixes: tuple[str, ...], option: str) -> Path:
 
 def add_ball_mass_argument(parser) -> None:
     """``--ball-mass G`` of the commands that drop a ball (predict, drop, window)."""
-    parser.add_argument("--ball-mass", type=float, metavar="G", help="ball mass (g); default: the design's [ball] mass_g")
+    from leaffab.commands.quantities import BALL_BARE_ABOVE_G, design_option
+
+    parser.add_argument("--ball-mass", type=design_option("ball", "mass_g", "--ball-mass", bare_above=BALL_BARE_ABOVE_G,
+                                                          what="a ball mass"),
+                        metavar="G", help="ball mass (g, or with its unit: 22.3g, 0.0223kg); default: the design's "
+                        "[ball] mass_g")
 
 
 def add_calibration_arguments(parser) -> None:
@@ -116,7 +115,9 @@ def calibration(args, design):
     return calibration_inputs(args, design)[0]
 
 
-def progress(message: str) -> None:
-    """A progress line on a terminal; silent when stderr is not one."""
-    if sys.stderr.isatty():
-        print(f"leaffab: {message}", file=sys.stderr, flush=True)
+def progress(args):
+    """The run's progress callback (:mod:`leaffab.progress`), which the CLI makes from ``--quiet``
+    and ``--progress-json`` (:mod:`leaffab.commands.progressbar`); silent for a caller's own args."""
+    from leaffab.progress import silent
+
+    return getattr(args, "progress", None) or silent

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from leaffab.commands import common
+from leaffab.commands.quantities import design_option
 from leaffab.errors import LeaffabError
 
 HELP = "write cut files (every layer) and test instructions for single-crease calibration coupons"
@@ -22,26 +23,26 @@ def register(sub) -> None:
     p.add_argument("--gaps", metavar="MM,MM,...", help="bridge lengths g, one coupon each (default: [pet].gap_mm)")
     p.add_argument("--crease", default="boundary", metavar="ROLE",
                    help="crease role to build (boundary, main_inner, main_outer, sub; default: boundary)")
-    p.add_argument("--width", type=float, metavar="MM", help="coupon width = crease length (default: the leaf's covered "
+    p.add_argument("--width", type=design_option("calibration", "width_mm", "--width"), metavar="MM", help="coupon width = crease length (default: the leaf's covered "
                    "length of that crease's PET strip plus the adhesive inset at each end, so each coupon has the cuts "
                    "and w_eff of the leaf's strip at its gap); not the width to pass to calibrate, which the manifest "
                    "states")
-    p.add_argument("--flap-length", type=float, metavar="MM",
+    p.add_argument("--flap-length", type=design_option("calibration", "flap_length_mm", "--flap-length"), metavar="MM",
                    help="flap length a on each side (default: [calibration] flap_length_mm)")
     p.add_argument("--initial-angle", type=float, metavar="DEG",
                    help="initial fold angle for the instructions (default: [calibration] initial_angle_deg, else 100)")
     p.add_argument("--format", default="dxf,svg", metavar="dxf,svg", help="comma-separated file formats")
-    p.add_argument("--kerf", type=float, metavar="MM", help="laser kerf in mm (default: [fabrication].kerf_mm)")
+    p.add_argument("--kerf", type=design_option("fabrication", "kerf_mm", "--kerf"), metavar="MM",
+                   help="laser kerf in mm (default: [fabrication].kerf_mm)")
     p.set_defaults(run=run)
 
 
 def _gaps(text: str | None, design) -> tuple[float, ...]:
     if text is None:
         return (float(design.pet.gap_mm),)
-    try:
-        return tuple(float(t) for t in text.split(",") if t.strip())
-    except ValueError:
-        raise LeaffabError(f"--gaps {text}: expected comma-separated lengths in mm, e.g. 8,11.5,15") from None
+    from leaffab.commands.quantities import lengths, schema_range
+
+    return lengths(text, schema_range("pet", "gap_mm"), "a bridge length g", "--gaps")
 
 
 def run(args) -> int:

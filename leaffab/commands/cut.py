@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from leaffab.commands import common
+from leaffab.commands.quantities import design_option
 from leaffab.errors import LeaffabError
 
 HELP = "write one laser-cut file per layer (DXF, SVG, PDF and/or LightBurn, mm), manifest.json and assembly.md"
@@ -16,7 +17,8 @@ def register(sub) -> None:
     common.add_design_argument(p)
     p.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="output folder")
     add_format_arguments(p)
-    p.add_argument("--kerf", type=float, metavar="MM", help="laser kerf in mm (default: [fabrication].kerf_mm)")
+    p.add_argument("--kerf", type=design_option("fabrication", "kerf_mm", "--kerf"), metavar="MM",
+                   help="laser kerf in mm (default: [fabrication].kerf_mm)")
     p.set_defaults(run=run)
 
 

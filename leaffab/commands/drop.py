@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from leaffab.commands import common
+from leaffab.commands.quantities import drop_height, length_option
 
 HELP = "simulate a ball dropped onto the leaf: no_trigger, grasp or trigger_no_hold (README: the drop model)"
 
@@ -12,9 +13,9 @@ def register(sub) -> None:
                        "uniform mode psi from release until the outcome is decided (or a time limit).")
     common.add_design_argument(p)
     common.add_calibration_arguments(p)
-    p.add_argument("--height", type=float, required=True, metavar="M",
-                   help="drop height (m), plate to the ball's bottom")
-    p.add_argument("--offset-mm", type=float, default=0.0, metavar="X",
+    p.add_argument("--height", type=drop_height("--height"), required=True, metavar="MM",
+                   help="drop height (mm, or with its unit: 360mm, 0.36m), plate to the ball's bottom")
+    p.add_argument("--offset-mm", type=length_option("--offset-mm", "an offset"), default=0.0, metavar="X",
                    help="signed horizontal distance of the ball's centre from O (mm), positive towards cell 1's axis; see the README "
                    "for what the model assumes off centre")
     common.add_ball_mass_argument(p)
@@ -56,7 +57,7 @@ def run(args) -> int:
         common.require_suffix(args.gif, (".gif",), "--gif")
     design = common.load(args)
     model, *_ = build_model(args, design)
-    result = simulate_drop(model, args.height, t_max_s=args.time_limit)
+    result = simulate_drop(model, args.height / 1000.0, t_max_s=args.time_limit)
     outputs = {}
     if plot_fmt:
         from leaffab.dynamics.figures import drop_figure

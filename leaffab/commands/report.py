@@ -34,10 +34,10 @@ def run(args) -> int:
     if args.window:
         from leaffab.commands.window import window_document
 
-        common.progress("report: capture window")
+        common.progress(args)("report: capture window")
         window = window_document(design, args)
     rep = make_report(design, calibration=values, calibration_result=result, drops=drops, drops_path=args.drops,
-                      progress=common.progress, window=window)
+                      progress=common.progress(args), window=window)
     sidecar = out.with_suffix(".json")
     atomic.write_many({sidecar: (json.dumps(rep.data, indent=1, allow_nan=False) + "\n").encode(),
                        out: rep.html.encode()}, protect=common.inputs(args, design))

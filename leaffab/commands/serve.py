@@ -16,7 +16,7 @@ def register(sub) -> None:
         "serve", help=HELP,
         description=HELP + ". Starts a local web app and prints its URL; Ctrl-C stops it. Needs the web "
         "extra: pip install 'leaffab[web]'.")
-    common.add_design_argument(p, optional=True)
+    common.add_design_argument(p)
     p.add_argument("--port", type=int, default=8014, metavar="N", help="TCP port (default 8014; 0: any free port)")
     p.add_argument("--host", default="127.0.0.1",
                    help="address to listen on (default 127.0.0.1, this computer only; another address lets other "
