@@ -8,8 +8,8 @@ HELP = "write a new design file from a bundled template (paper-prototype or theo
 
 
 def register(sub) -> None:
-    p = sub.add_parser("init", help=HELP, description=HELP + ". The copy keeps the template's comments; a "
-                       "[calibration] data path is rewritten so that it still finds the bundled test data.")
+    p = sub.add_parser("init", help=HELP, description=HELP + ". The copy keeps the template's comments; the "
+                       "template's bundled test data are copied beside it, and its [calibration] data names the copy.")
     p.add_argument("output", nargs="?", metavar="DESIGN.toml", help="design file to create (it must not exist)")
     p.add_argument("--template", default="paper-prototype", metavar="NAME",
                    help="template to start from (default paper-prototype; see --list)")
@@ -21,7 +21,7 @@ def run(args) -> int:
     from pathlib import Path
 
     from leaffab import atomic
-    from leaffab.design.template import template_text
+    from leaffab.design.template import template_files
     from leaffab.errors import LeaffabError
     from leaffab.resources import template_names
 
@@ -33,6 +33,7 @@ def run(args) -> int:
     out = common.require_suffix(args.output, (".toml",), "DESIGN.toml")
     if Path(out).exists():
         raise LeaffabError(f"{out}: already exists; leaffab init never overwrites a file")
-    atomic.write_text(out, template_text(args.template, destination=Path(out)))
-    print(out)
+    files = template_files(args.template, destination=Path(out))
+    for path in atomic.write_many(files):
+        print(path)
     return 0

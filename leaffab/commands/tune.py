@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from leaffab.commands import common
+from leaffab.commands.quantities import drop_height, length_option
 
 HELP = "find the PET gap between cuts whose trigger height is nearest a target"
 
@@ -12,12 +13,14 @@ def register(sub) -> None:
                        "heights are discrete; the nearest ones are listed.")
     common.add_design_argument(p)
     target = p.add_mutually_exclusive_group(required=True)
-    target.add_argument("--target-height", type=float, metavar="M", help="target trigger height h* (m)")
-    target.add_argument("--target-window", type=float, metavar="M",
-                        help="a drop height (m) to hold: pick the gap whose simulated capture window (leaffab window) "
+    target.add_argument("--target-height", type=drop_height("--target-height", "a trigger height"), metavar="MM",
+                        help="target trigger height h* (mm, or with its unit: 300mm, 0.3m)")
+    target.add_argument("--target-window", type=drop_height("--target-window"), metavar="MM",
+                        help="a drop height (mm, or with its unit) to hold: pick the gap whose simulated capture window (leaffab window) "
                         "holds it with the most margin; runs the window search for the nearest few gaps")
     common.add_calibration_arguments(p)
-    p.add_argument("--min-gap", type=float, default=1.0, metavar="MM",
+    p.add_argument("--min-gap", type=length_option("--min-gap", "the shortest bridge", minimum=0.0, minimum_exclusive=True),
+                   default=1.0, metavar="MM",
                    help="shortest bridge between cuts to consider (mm, default 1.0)")
     p.add_argument("-o", "--output", metavar="TUNED.toml", help="write the tuned design (TOML)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -25,33 +28,23 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    import math
-    from dataclasses import replace
-
-    from leaffab import atomic
-    from leaffab.design import dump_design
-    from leaffab.design.loader import with_pet_gap
-    from leaffab.errors import LeaffabError
     from leaffab.prediction.tuning import tune
 
-    if not (math.isfinite(args.min_gap) and args.min_gap > 0):
-        raise LeaffabError(f"--min-gap: must be a finite length > 0 mm, got {args.min_gap:g}")
     if args.output:
         common.require_suffix(args.output, (".toml",), "-o")
     design = common.load(args)
     if args.target_window is not None:
         return _run_window(args, design)
-    result = tune(design, args.target_height, common.calibration(args, design), min_gap_mm=args.min_gap)
+    target_m = args.target_height / 1000.0
+    result = tune(design, target_m, common.calibration(args, design), min_gap_mm=args.min_gap)
     if args.output:
-        tuned = replace(with_pet_gap(design, result.best.gap_mm), name=f"{design.name}-tuned",
-                        description=f"{design.name} with [pet] gap_mm tuned to a {args.target_height:g} m trigger height")
-        atomic.write_text(args.output, dump_design(tuned), protect=common.inputs(args, design))
+        _write_tuned(args, design, result.best.gap_mm, f"tuned to a {args.target_height:g} mm trigger height")
     if args.json:
         common.print_json(result.to_json_dict())
         return 0
     best = result.best
     print(f"{design.name}: gap {best.gap_mm:g} mm ({result.cut_length_mm:g} mm cuts, {', '.join(map(str, best.cuts))} cuts per PET crease)"
-          f" gives h* = {best.threshold_height_m * 1000:.1f} mm for a target of {args.target_height * 1000:.1f} mm")
+          f" gives h* = {best.threshold_height_m * 1000:.1f} mm for a target of {args.target_height:.1f} mm")
     print(f"  any gap in ({best.gap_range_mm[0]:.3f}, {best.gap_range_mm[1]:.3f}] mm gives the same cuts")
     print("  reachable heights are discrete (whole cuts); nearest:")
     for o in result.nearest:
@@ -62,24 +55,30 @@ def run(args) -> int:
     return 0
 
 
-def _run_window(args, design) -> int:
-    from dataclasses import replace
-
+def _write_tuned(args, design, gap_mm: float, why: str) -> None:
+    """``-o TUNED.toml``: the user's design file with its name, description and [pet] gap_mm
+    changed and every other line kept (:func:`leaffab.design.edit.edited_design_files`)."""
     from leaffab import atomic
-    from leaffab.design import dump_design
-    from leaffab.design.loader import with_pet_gap
+    from leaffab.design.edit import edited_design_files
+
+    files = edited_design_files(design, {
+        "design": {"name": f"{design.name}-tuned", "description": f"{design.name} with [pet] gap_mm {why}"},
+        "pet": {"gap_mm": float(gap_mm)}}, destination=args.output)
+    atomic.write_many(files, protect=common.inputs(args, design))
+
+
+def _run_window(args, design) -> int:
     from leaffab.dynamics.inputs import calibration_and_loss
     from leaffab.dynamics.tuning import tune_window
 
+    target_m = args.target_window / 1000.0
     cal, eta, src = calibration_and_loss(args, design)
-    best, tried = tune_window(design, args.target_window, cal, loss_factor=eta, loss_source=src,
-                              min_gap_mm=args.min_gap, progress=common.progress)
+    best, tried = tune_window(design, target_m, cal, loss_factor=eta, loss_source=src,
+                              min_gap_mm=args.min_gap, progress=common.progress(args))
     if args.output:
-        tuned = replace(with_pet_gap(design, best.gap_mm), name=f"{design.name}-tuned",
-                        description=f"{design.name} with [pet] gap_mm tuned to hold a {args.target_window:g} m drop")
-        atomic.write_text(args.output, dump_design(tuned), protect=common.inputs(args))
+        _write_tuned(args, design, best.gap_mm, f"tuned to hold a {args.target_window:g} mm drop")
     if args.json:
-        common.print_json({"target_window_m": args.target_window, "best": best.to_json_dict(),
+        common.print_json({"target_window_m": target_m, "best": best.to_json_dict(),
                            "tried": [t.to_json_dict() for t in tried]})
         return 0
 
@@ -87,7 +86,7 @@ def _run_window(args, design) -> int:
         return "none" if v is None else f"{v * 1000:.1f} mm"
 
     verdict = "holds" if best.margin > 0 else "comes nearest to holding (no gap tried holds it)"
-    print(f"{design.name}: gap {best.gap_mm:g} mm {verdict} a {args.target_window * 1000:.0f} mm drop with the most "
+    print(f"{design.name}: gap {best.gap_mm:g} mm {verdict} a {args.target_window:.0f} mm drop with the most "
           f"margin (window {mm(best.h_trigger_m)} .. {mm(best.h_escape_m)})")
     for t in tried:
         mark = "  <-" if t is best else ""
