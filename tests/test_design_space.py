@@ -124,9 +124,10 @@ def test_the_map_agrees_with_leaffab_cut_on_each_point(tmp_path, capsys):
 
 def test_report_maps_where_the_design_family_cuts_with_the_design_marked():
     from leaffab.design import load_design
+    from leaffab.progress import silent
     from leaffab.report.document import _space_section
 
-    section, data = _space_section(load_design(template_path("paper-prototype")), lambda message: None)
+    section, data = _space_section(load_design(template_path("paper-prototype")), silent)
     assert data["n_cell"] == 5 and len(data["points"]) == 25  # 5 x 5
     assert {(p["L1_mm"], p["L2_mm"]) for p in data["points"]} >= {(40.0, 10.0), (150.0, 105.0)}
     assert data["success_rate"] == sum(p["cuts"] for p in data["points"]) / 25

@@ -150,7 +150,149 @@ def test_build_shows_progress_on_a_terminal_only(tmp_path):
         os.close(master)
     assert r.returncode == 0
     text = b"".join(chunks).decode()
-    assert "leaffab: cut files" in text and "leaffab: report" in text
+    # numbered steps with their elapsed time, and the report's counted stages inside its step
+    assert re.search(r"leaffab: build 2/4: cut files \[\d\d:\d\d\]", text), text[-2000:]
+    assert "leaffab: build 4/4: report: design space" in text
+    assert "leaffab: build: writing" in text
+
+
+def test_build_quiet_on_a_terminal_shows_no_progress_and_json_progress_is_one_object_a_line(tmp_path):
+    import pty
+
+    from leaffab.progress import parse_json_line
+
+    master, slave = pty.openpty()
+    try:
+        r = subprocess.run([sys.executable, "-m", "leaffab", "build", str(template_path("theory-identical-kappa")),
+                            "-o", str(tmp_path / "out"), "--quiet"], stdout=subprocess.DEVNULL, stderr=slave,
+                           timeout=300)
+        os.close(slave)
+        chunks = []
+        while True:
+            try:
+                data = os.read(master, 4096)
+            except OSError:
+                break
+            if not data:
+                break
+            chunks.append(data)
+    finally:
+        os.close(master)
+    assert r.returncode == 0
+    shown = b"".join(chunks).decode().splitlines()
+    assert shown and all(line.startswith("leaffab: note: ") for line in shown), shown  # notes stay, no bars
+    r = subprocess.run([sys.executable, "-m", "leaffab", "--progress-json", "build",
+                        str(template_path("theory-identical-kappa")), "-o", str(tmp_path / "out2")],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    lines = r.stderr.splitlines()
+    events = [parse_json_line(line) for line in lines if not line.startswith("leaffab: note: ")]
+    assert events and all(e is not None for e in events), r.stderr  # each other line is one JSON object
+    stages = [e["stage"] for e in events]
+    assert stages[0] == "build 1/4: crease pattern" and stages[-1].startswith("build: writing")
+    counted = [e for e in events if e["total"] is not None]
+    assert counted and all(0 <= e["done"] <= e["total"] for e in counted)
+    assert all(e["elapsed_s"] >= 0 for e in events)
+
+
+def _report_text_outside(html: str, skip: tuple[str, ...]) -> list[str]:
+    """The text of ``html`` that lies outside every element named in ``skip``, line by line."""
+    from html.parser import HTMLParser
+
+    class Text(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.depth, self.lines = 0, []
+
+        def handle_starttag(self, tag, attrs):
+            self.depth += tag in skip
+
+        def handle_endtag(self, tag):
+            self.depth -= tag in skip
+
+        def handle_data(self, data):
+            if self.depth == 0:
+                self.lines += data.splitlines()
+
+    t = Text()
+    t.feed(html)
+    return t.lines
+
+
+def test_every_table_of_the_report_renders_as_an_html_table(report):
+    from html.parser import HTMLParser
+
+    html = (report / "report.html").read_text()
+    # No Markdown table left as text anywhere (a table's own cells and the design file's <pre> aside).
+    pipes = [line for line in _report_text_outside(html, ("table", "pre", "script", "style")) if line.count("|") >= 2]
+    assert pipes == []
+
+    class Tables(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.tables, self.stack = [], []
+
+        def handle_starttag(self, tag, attrs):
+            if tag == "table":
+                self.tables.append({"th": 0, "rows": []})
+            elif tag == "tr" and self.tables:
+                self.tables[-1]["rows"].append(0)
+            elif tag == "th" and self.tables:
+                self.tables[-1]["th"] += 1
+            elif tag == "td" and self.tables:
+                self.tables[-1]["rows"][-1] += 1
+
+    t = Tables()
+    t.feed(html)
+    # The assembly's "Laser layers per file" table: one row per layer file, four columns, in the report.
+    assembly = (report / "assembly.md").read_text() if (report / "assembly.md").exists() else None
+    by_header = [tb for tb in t.tables if tb["th"] == 4 and len(tb["rows"]) == 8]
+    assert by_header, "the assembly's layer-file table is not an HTML table"
+    for tb in t.tables:  # every table is rectangular: each body row has as many cells as the header
+        assert all(n == tb["th"] for n in tb["rows"][1:]), tb
+    assert assembly is None or assembly.count("| --- |") >= 1
+
+
+@pytest.mark.parametrize("width", [390, 1280])
+def test_the_report_fits_the_screen_and_its_layer_details_are_readable(report, width):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    if CHROMIUM is None:
+        pytest.skip("headless Chromium not installed")
+    from leaffab.design import load_design
+
+    strip_mm = load_design(template_path("paper-prototype")).pet.strip_width_mm
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=["--headless", "--no-sandbox", "--disable-gpu"])
+        page = browser.new_page(viewport={"width": width, "height": 900})
+        page.goto((report / "report.html").as_uri())
+        page.wait_for_timeout(200)
+        assert page.evaluate("document.documentElement.scrollWidth") <= width
+        # A table wider than the screen scrolls inside its own box; the page does not widen.
+        assert page.evaluate("[...document.querySelectorAll('table')].every(t => t.closest('.table'))")
+        # The PET strip in the PET layer's detail square is wide enough to read its cuts.
+        shown = page.evaluate("""() => { const img = document.querySelector('figure[data-layer="pet"] img.detail');
+            return [img.getBoundingClientRect().width, Number(img.dataset.windowMm), img.naturalWidth]; }""")
+        px, window_mm, natural = shown
+        assert natural > 0 and window_mm > strip_mm
+        assert strip_mm * px / window_mm >= 30, shown
+        # Opening a layer's full sheet shows it at 4 px per mm, scrolled inside its own box.
+        page.click('figure[data-layer="pet"] details.zoom summary')
+        full = page.evaluate("""() => { const d = document.querySelector('figure[data-layer="pet"] details.zoom');
+            const img = d.querySelector('img'), box = d.querySelector('.canvas');
+            return [img.getBoundingClientRect().width, box.getBoundingClientRect().width]; }""")
+        from leaffab.fabrication.cutset import fabricate
+
+        fab = fabricate(load_design(template_path("paper-prototype")))
+        x0, _, x1, _ = fab.marks.frame_mm
+        assert full[0] == pytest.approx(4 * (x1 - x0 + fab.kerf_mm), abs=4) and full[1] <= width  # 1 px borders
+        assert page.evaluate("document.documentElement.scrollWidth") <= width
+        browser.close()
+
+
+def test_the_report_writes_units_as_the_readme_does(report):
+    html = (report / "report.html").read_text()
+    assert "N mm/(rad mm)" not in html and "mJ per N" not in html
+    assert "N*mm/rad/mm" in html
 
 
 def test_monostable_design_still_gets_a_report_that_says_why_there_is_no_threshold(tmp_path, run_cli):

@@ -67,17 +67,19 @@ def try_cut(design) -> str | None:
     return None
 
 
-def cut_map(design, *, L1_mm=None, ratios=None) -> tuple[SpacePoint, ...]:
+def cut_map(design, *, L1_mm=None, ratios=None, progress=None) -> tuple[SpacePoint, ...]:
     """Every (L1, L2 = ratio L1) of the grid for the design's n (default :data:`GRID_POINTS` squared
-    over L1 40..150 mm and L2/L1 0.25..0.7), in row order."""
+    over L1 40..150 mm and L2/L1 0.25..0.7), in row order; ``progress`` hears the trial cuts done
+    (:mod:`leaffab.progress`)."""
+    from leaffab.progress import counted, silent
+
     L1s = np.linspace(*L1_RANGE_MM, GRID_POINTS) if L1_mm is None else np.asarray(L1_mm, dtype=float)
     rs = np.linspace(*RATIO_RANGE, GRID_POINTS) if ratios is None else np.asarray(ratios, dtype=float)
     out = []
-    for r in rs:
-        for L1 in L1s:
-            L2 = round(float(L1 * r), 3)
-            msg = try_cut(variant(design, float(L1), L2))
-            out.append(SpacePoint(float(L1), L2, None if msg is None else reason_of(msg), msg))
+    for r, L1 in counted(progress or silent, "design space: trial cuts", [(r, L1) for r in rs for L1 in L1s]):
+        L2 = round(float(L1 * r), 3)
+        msg = try_cut(variant(design, float(L1), L2))
+        out.append(SpacePoint(float(L1), L2, None if msg is None else reason_of(msg), msg))
     return tuple(out)
 
 

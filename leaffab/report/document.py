@@ -16,6 +16,7 @@ from pathlib import Path
 
 from leaffab import __version__
 from leaffab.design import Design, dump_design
+from leaffab.progress import within
 from leaffab.report import html as H
 
 PACKAGES = ("numpy", "scipy", "shapely", "ezdxf", "svgwrite", "matplotlib")
@@ -99,18 +100,87 @@ def _pattern_section(design) -> H.Section:
         "cells numbered counter-clockwise from +x."))
 
 
-def _layers_section(fab, manifest) -> H.Section:
+PREVIEW_PX_PER_MM = 4.0
+"""Scale of a layer's full-size view in the report (open the layer's *full sheet* and scroll)."""
+
+DETAIL_MIN_MM = 24.0
+"""Smallest side of a layer's detail square."""
+
+
+def _detail_window(fab) -> tuple[float, float, float, float]:
+    """The square every layer's detail shows (the same window in each layer, so the stack can be
+    read layer by layer): round the first stiffener strip when the design has one, else round the
+    middle of the leaf; wide enough for a strip and its crease band."""
+    from shapely.ops import unary_union
+
+    every = [p for lc in fab.nominal for p in (lc.pieces or lc.waste)]
+    x0, y0, x1, y1 = unary_union(every).bounds
+    strips = [lc.pieces[0] for lc in fab.nominal if lc.layer.role == "stiffener" and lc.pieces]
+    if strips:
+        sx0, sy0, sx1, sy1 = strips[0].bounds
+        cx, cy, side = (sx0 + sx1) / 2, (sy0 + sy1) / 2, max(sx1 - sx0, sy1 - sy0) + 6.0
+    else:
+        cx, cy, side = (x0 + x1) / 2, (y0 + y1) / 2, 0.3 * min(x1 - x0, y1 - y0)
+    side = max(side, DETAIL_MIN_MM)
+    return (cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2)
+
+
+def _cropped(drawing, window, *, stroke_px: float, width_px: float, mark=None) -> bytes:
+    """``drawing`` shown over ``window`` only, its lines ``stroke_px`` wide when the picture is
+    ``width_px`` wide (a hairline of the cut file would vanish at that scale), ``mark`` a rectangle
+    drawn round another window."""
+    from dataclasses import replace
+
+    from leaffab.drawing import DrawingLayer, Polyline
+    from leaffab.writers.svg import render_svg
+
+    layers = drawing.layers
+    if mark is not None:
+        a, b, c, d = mark
+        layers = layers + (DrawingLayer("DETAIL", (128, 128, 128),
+                                        (Polyline(((a, b), (c, b), (c, d), (a, d))),)),)
+    w = window[2] - window[0]
+    return render_svg(replace(drawing, bounds_mm=tuple(window), layers=layers), stroke_mm=stroke_px * w / width_px)
+
+
+def _layer_preview(fab, lc, layer: dict, detail) -> str:
+    """One layer: its pieces (cropped to them, the detail window outlined in grey), the detail
+    window enlarged beside them, and the whole sheet at :data:`PREVIEW_PX_PER_MM` to scroll."""
+    from shapely.ops import unary_union
+
     from leaffab.fabrication.layout import layer_drawing
     from leaffab.writers.svg import render_svg
 
-    previews = []
-    for lc, layer in zip(fab.nominal, manifest["layers"]):
-        svg = render_svg(layer_drawing(fab, lc, label=layer["name"]), stroke_mm=0.35)
-        previews.append(H.figure(svg, f"{layer['name']}: {layer['material']}, {layer['thickness_mm']:g} mm, "
-                                 f"{layer['role']}, {layer['pieces']} piece(s)"))
+    drawing = layer_drawing(fab, lc, label=layer["name"])
+    parts = list(lc.pieces or lc.waste)
+    px0, py0, px1, py1 = unary_union(parts).bounds if parts else drawing.bounds_mm
+    pad = 0.04 * max(px1 - px0, py1 - py0)
+    overview = (px0 - pad, py0 - pad, px1 + pad, py1 + pad)
+    side = detail[2] - detail[0]
+    over = _cropped(drawing, overview, stroke_px=1.0, width_px=300, mark=detail)
+    zoom = _cropped(drawing, detail, stroke_px=1.2, width_px=300)
+    full_w = drawing.size_mm[0] * PREVIEW_PX_PER_MM
+    full = render_svg(drawing, stroke_mm=1.0 / PREVIEW_PX_PER_MM)
+    caption = (f"{layer['name']}: {layer['material']}, {layer['thickness_mm']:g} mm, {layer['role']}, "
+               f"{layer['pieces']} piece(s). Left: the layer's parts; right: the grey {side:.0f} mm square, "
+               "enlarged.")
+    return (f'<figure class="layer" data-layer="{H.esc(layer["name"])}"><div class="layer-detail">'
+            f'<img class="overview" src="{H.data_uri(over)}" alt="{H.esc(layer["name"])}: its parts">'
+            f'<img class="detail" data-window-mm="{side:.6g}" src="{H.data_uri(zoom)}" '
+            f'alt="{H.esc(layer["name"])}: the {side:.0f} mm detail square">'
+            f"</div><figcaption>{H.esc(caption)}</figcaption>"
+            f'<details class="zoom"><summary>the whole sheet at full size ({PREVIEW_PX_PER_MM:g} px per mm; '
+            f'scroll inside)</summary><div class="canvas"><img src="{H.data_uri(full)}" '
+            f'style="--zoom-width:{full_w:.0f}px" alt="{H.esc(layer["name"])}: the whole sheet"></div></details>'
+            "</figure>")
+
+
+def _layers_section(fab, manifest) -> H.Section:
+    detail = _detail_window(fab)
+    previews = [_layer_preview(fab, lc, layer, detail) for lc, layer in zip(fab.nominal, manifest["layers"])]
     body = ("<p>Designed (uncompensated) geometry of every layer, bottom to top; the cut files carry the kerf "
             f"compensation ({fab.kerf_mm:g} mm kerf). Red: cut, magenta: registration holes, blue: sheet frame, black: engrave, "
-            "green: liner.</p>")
+            "green: liner; the grey square is the same window in every layer, shown enlarged beside it.</p>")
     body += f'<div class="layers">{"".join(previews)}</div>'
     body += H.table(["layer", "material", "thickness", "role", "pieces", "files"],
                     [[l["name"], l["material"], f"{l['thickness_mm']:g} mm", l["role"], l["pieces"], ", ".join(l["files"])]
@@ -128,8 +198,7 @@ def _space_section(design, progress) -> tuple[H.Section, dict]:
     from leaffab.fabrication.design_space import GRID_POINTS, cut_map, success_rate
     from leaffab.report.space_figure import space_figure
 
-    progress(f"report: design space ({GRID_POINTS ** 2} trial cuts)")
-    points = cut_map(design)
+    points = cut_map(design, progress=within(progress, "report"))
     p = design.pattern
     svg = space_figure(points, n=p.n_cell, L1_mm=p.L1_mm, L2_mm=p.L2_mm)
     rate = success_rate(points)
@@ -291,7 +360,8 @@ def _provenance_section(design, calibration, calibration_result, drops_path, ver
         inputs.append({"role": "calibration", "file": calibration.source, "sha256": None})
     if drops_path:
         inputs.append({"role": "drop tests", "file": str(drops_path), "sha256": _sha256(drops_path)})
-    body = H.table(["input", "file", "sha256"], [[i["role"], i["file"], i["sha256"] or "—"] for i in inputs])
+    body = H.table(["input", "file", "sha256"], [[i["role"], i["file"], i["sha256"] or "—"] for i in inputs],
+                   hash_columns=(1, 2))
     body += H.table(["software", "version"], [[k, v or "not installed"] for k, v in versions_.items()])
     return H.Section("provenance", "Versions and inputs", body), inputs
 

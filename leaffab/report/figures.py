@@ -21,7 +21,7 @@ def egap_figure(m, *, design_rest_deg: float | None, design_threshold_m: float |
     finite = np.isfinite(m.egap)
     lim = float(np.abs(m.egap[finite]).max()) if finite.any() else 1.0
     cs = ax.contourf(H, R, np.where(finite, m.egap, np.nan), levels=np.linspace(-lim, lim, 21), cmap="RdBu_r")
-    fig.colorbar(cs, ax=ax, label="E_Gap (mJ per N mm/(rad mm))")
+    fig.colorbar(cs, ax=ax, label="E_Gap (mJ / (N*mm/rad/mm))")
     ax.plot(m.threshold_height_m * 1000.0, m.rest_angle_deg, "k--", lw=1.4, label="E_Gap = 0 (trigger line)")
     if design_rest_deg is not None and design_threshold_m is not None:
         ax.plot([design_threshold_m * 1000.0], [design_rest_deg], "k*", ms=12, label="this design")
