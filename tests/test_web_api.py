@@ -191,7 +191,11 @@ def _zip_and_cli_build(client, doc, tmp_path, data: bool):
                    check=True, capture_output=True)
     with zipfile.ZipFile(io.BytesIO(z.content)) as zf:
         got = {name: zf.read(name) for name in zf.namelist()}
+    # The ZIP carries the design it was built from, and its test data: unzipped, it builds again.
     want = {p.name: p.read_bytes() for p in (tmp_path / "cli").iterdir()}
+    want["paper-prototype.toml"] = (tmp_path / "paper-prototype.toml").read_bytes()
+    if data:
+        want["pet-crease-cyclic-100.csv"] = (tmp_path / "pet-crease-cyclic-100.csv").read_bytes()
     assert sorted(got) == sorted(want)
     return got, want
 

@@ -142,6 +142,7 @@ def test_the_build_zip_is_byte_identical_to_leaffab_build_of_the_downloaded_desi
     with zipfile.ZipFile(io.BytesIO(zipped)) as zf:
         got = {name: zf.read(name) for name in zf.namelist()}
     want = {p.name: p.read_bytes() for p in (tmp_path / "cli").iterdir()}
+    want["paper-prototype.toml"] = (tmp_path / "paper-prototype.toml").read_bytes()  # the ZIP carries its design
     assert sorted(got) == sorted(want) and got == want
     assert b"L2_mm = 32.0" in (tmp_path / "paper-prototype.toml").read_bytes()
 
@@ -196,9 +197,9 @@ def test_the_psi_slider_redraws_the_folded_shape(page):
 def test_the_page_fits_a_phone_screen(page):
     page.set_viewport_size({"width": 390, "height": 844})
     assert page.evaluate("document.documentElement.scrollWidth") <= 390
-    form, views = page.eval_on_selector("#design-form", "e => e.getBoundingClientRect().right"), \
-        page.eval_on_selector("#views", "e => e.getBoundingClientRect().top")
-    assert form <= 390 and views > 0  # one column: the views follow the form
+    form = page.eval_on_selector("#design-form", "e => [e.getBoundingClientRect().right, e.getBoundingClientRect().top]")
+    views = page.eval_on_selector("#views", "e => e.getBoundingClientRect().bottom")
+    assert form[0] <= 390 and views <= form[1]  # one column: the results first, the form below them
 
 
 def test_screenshot_for_the_readme(page):

@@ -34,8 +34,11 @@ FOLD_FRAMES = 61
 BUILD_TIMEOUT_S = 300
 
 
-def design_from_document(doc: dict, store: Store):
-    """(Design, DataFile or None) of the page's design document; LeaffabError naming the key."""
+def design_from_document(doc: dict, store: Store, *, need_data: bool = True):
+    """(Design, DataFile or None) of the page's design document; LeaffabError naming the key.
+
+    ``need_data`` False (the design TOML download): a ``[calibration]`` whose test data were not
+    uploaded keeps its file name, which is written but never opened."""
     from leaffab.design import design_from_dict
 
     if not isinstance(doc, dict) or not isinstance(doc.get("design"), dict):
@@ -46,6 +49,10 @@ def design_from_document(doc: dict, store: Store):
     if isinstance(cal, dict):
         entry = store.get(doc.get("data_id"))
         name = cal.get("data")
+        if entry is None and not need_data and isinstance(name, str):
+            data["calibration"] = {**cal, "data": safe_name(name)}
+            design = design_from_dict(data)
+            return replace(design, calibration=replace(design.calibration, data=Path(safe_name(name)))), None
         if entry is None or name != entry.name:
             raise LeaffabError("[calibration] data: upload the test data file here (the server opens no file "
                                "named by the page)")
@@ -159,16 +166,21 @@ def quick_views(design, entry: DataFile | None, store: Store) -> dict:
 
     pattern = pattern_for(design)
     values = cal = None
+    used = design
     if design.calibration is not None:
-        from leaffab.prediction.calibrated import from_cal_json
+        from leaffab.prediction.calibrated import apply_calibration, from_cal_json
 
         result = calibration_result(design, entry, store)
         values = from_cal_json(result.to_json_dict(), where=entry.name)
         cal = {k: v for k, v in result.to_json_dict().items() if k != "cycles"}
+        # The landscape of the PET creases as calibrated, as predict and the report use it: the
+        # page shows one dE_g, in the landscape and in the trigger height alike.
+        used = apply_calibration(design, values)
     return {
         "name": design.name,
+        "n_cell": design.pattern.n_cell,
         "pattern": pattern_view(pattern, f"{design.name} crease pattern"),
-        "landscape": landscape_view(design, pattern),
+        "landscape": landscape_view(used, pattern),
         "prediction": prediction_view(design, values),
         "calibration": cal,
     }
@@ -203,41 +215,111 @@ def design_toml(design) -> str:
     return dump_design(design)
 
 
-def build_zip(design, entry: DataFile | None) -> bytes:
+def build_zip(design, entry: DataFile | None, *, progress=None, on_process=None) -> bytes:
     """A ZIP of exactly what ``leaffab build NAME.toml`` writes, run in a folder holding the
-    downloaded NAME.toml (and the test data under its name).
+    downloaded NAME.toml (and the test data under its name), with that NAME.toml and test data
+    beside the outputs: unzipped, the folder builds itself again (``leaffab build NAME.toml``).
 
     It runs that command in a temporary folder, because the build records the design file as it
     was named on the command line, with its SHA-256 (the report's provenance): only the real
-    command, on the real file, gives the same bytes. The ZIP is deterministic: sorted names, fixed
-    timestamps and permissions.
+    command, on the real file, gives the same bytes. Its ``--progress-json`` lines are passed on
+    to ``progress`` (:mod:`leaffab.progress`), which may raise Cancelled: the build is then killed.
+    ``on_process`` gets the child process as soon as it runs (a job's cancel kills it). The ZIP is
+    deterministic: sorted names, fixed timestamps and permissions.
     """
+    import threading
+
+    from leaffab.progress import parse_json_line
+
     toml_name = design_file_name(design)
     with tempfile.TemporaryDirectory(prefix="leaffab-serve-") as tmp:
         folder = Path(tmp)
-        (folder / toml_name).write_text(design_toml(design), encoding="utf-8")
+        inputs = {toml_name: design_toml(design).encode("utf-8")}
         if entry is not None:
-            (folder / entry.name).write_bytes(entry.content)
+            inputs[entry.name] = entry.content
+        for name, data in inputs.items():
+            (folder / name).write_bytes(data)
         env = {k: v for k, v in os.environ.items() if k != "LEAFFAB_DEBUG"}
-        proc = subprocess.run([sys.executable, "-m", "leaffab", "build", toml_name, "-o", "out"], cwd=folder,
-                              capture_output=True, text=True, timeout=BUILD_TIMEOUT_S, env=env, stdin=subprocess.DEVNULL)
-        if proc.returncode != 0:
-            lines = [ln for ln in proc.stderr.splitlines() if ln.startswith("leaffab: error: ")]
-            msg = lines[-1][len("leaffab: error: "):] if lines else f"leaffab build failed ({proc.returncode})"
-            raise LeaffabError(msg)
-        return zip_folder(folder / "out")
+        proc = subprocess.Popen([sys.executable, "-m", "leaffab", "--progress-json", "build", toml_name, "-o", "out"],
+                                cwd=folder, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL,
+                                env=env, text=True, encoding="utf-8", errors="replace")
+        timer = threading.Timer(BUILD_TIMEOUT_S, proc.kill)
+        timer.start()
+        errors = []
+        try:
+            if on_process is not None:
+                on_process(proc)
+            for line in proc.stderr:
+                event = parse_json_line(line.rstrip("\n"))
+                if event is not None:
+                    if progress is not None:
+                        progress(event["stage"], event.get("done"), event.get("total"))
+                elif line.startswith("leaffab: error: "):
+                    errors.append(line.rstrip("\n")[len("leaffab: error: "):])
+            code = proc.wait()
+        finally:
+            timer.cancel()
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+            proc.stderr.close()
+        if code != 0:
+            raise LeaffabError(errors[-1] if errors else f"leaffab build failed ({code})")
+        files = {p.name: p.read_bytes() for p in (folder / "out").iterdir()}
+        clash = sorted(set(files) & set(inputs))
+        if clash:
+            raise LeaffabError(f"[calibration] data: the test data's name {clash[0]} is also a build output; "
+                               "upload it under another name")
+        return zip_files({**files, **inputs})
+
+
+def window_view(design, entry: DataFile | None, store: Store, *, progress=None) -> dict:
+    """The capture window of ``design`` (``leaffab window`` without its band, docs/model.md §9) with
+    the inputs the build uses: the uploaded test data's calibration and loss factor."""
+    from leaffab.dynamics.model import drop_model
+    from leaffab.dynamics.window import capture_window, margin_height
+    from leaffab.prediction.threshold import NotBistableError, predict
+
+    values = eta = src = None
+    if design.calibration is not None:
+        from leaffab.prediction.calibrated import from_cal_json
+
+        result = calibration_result(design, entry, store)
+        values = from_cal_json(result.to_json_dict(), where=entry.name)
+        loss = getattr(result, "loss", None)
+        eta, src = (None, None) if loss is None else (loss.value, f"fitted by calibrate ({entry.name})")
+    if progress is not None:
+        progress("window: drop model")
+    try:
+        pred = predict(design, values)
+    except NotBistableError as exc:
+        return {"ok": False, "name": design.name, "note": str(exc).split(": ", 1)[-1]}
+    model = drop_model(design, values, loss_factor=eta, loss_source=src)
+    if progress is not None:
+        progress("window: searching the drop heights")
+    w = capture_window(model)
+    return {"ok": True, "name": design.name, "h_trigger_m": w.h_trigger_m, "h_escape_m": w.h_escape_m,
+            "escape_search_limit_m": w.escape_limit_m, "margin_height_m": margin_height(w), "sweep": w.sweep_json(),
+            "h_star_m": pred.threshold_height_m, "leaf_mass_g": model.tables.mass_kg * 1000,
+            "ball_mass_g": model.ball_mass_kg * 1000, "loss_factor": model.loss_factor,
+            "loss_factor_source": model.loss_source}
+
+
+def zip_files(files: dict[str, bytes]) -> bytes:
+    """``files`` (name -> bytes, flat) as a deterministic ZIP: sorted names, fixed timestamps."""
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        for name in sorted(files):
+            info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            zf.writestr(info, files[name])
+    return buf.getvalue()
 
 
 def zip_folder(folder: Path) -> bytes:
-    """The files of ``folder`` (flat) as a deterministic ZIP."""
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as zf:
-        for path in sorted(folder.iterdir()):
-            info = zipfile.ZipInfo(path.name, date_time=(1980, 1, 1, 0, 0, 0))
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = 0o644 << 16
-            zf.writestr(info, path.read_bytes())
-    return buf.getvalue()
+    """The files of ``folder`` (flat) as a deterministic ZIP (:func:`zip_files`)."""
+    return zip_files({p.name: p.read_bytes() for p in Path(folder).iterdir()})
 
 
 def document_of_design(design) -> dict:

@@ -23,6 +23,7 @@ from starlette.staticfiles import StaticFiles
 from leaffab.errors import LeaffabError
 from leaffab.web import adapters
 from leaffab.web.fielderrors import field_error
+from leaffab.web.jobs import Busy, Jobs
 from leaffab.web.schema_json import schema_json
 from leaffab.web.store import Store, safe_name
 
@@ -145,7 +146,7 @@ def create_app(design_path: Path | None = None, *, allowed_hosts=("127.0.0.1", "
         return JSONResponse(await run_in_threadpool(adapters.layer_views, design))
 
     async def design_toml(request: Request):
-        design, _ = await design_of(request)
+        design, _ = adapters.design_from_document(await _json_body(request), store, need_data=False)
         name = adapters.design_file_name(design)
         return Response(adapters.design_toml(design).encode(), media_type="application/toml",
                         headers={"content-disposition": f'attachment; filename="{name}"'})
@@ -169,6 +170,64 @@ def create_app(design_path: Path | None = None, *, allowed_hosts=("127.0.0.1", "
         entry = store.add(safe_name(request.query_params.get("name", "data.csv")), content)
         return JSONResponse({"data_id": store.key(entry), "data_name": entry.name, "bytes": len(content)})
 
+    jobs = Jobs()
+
+    async def start_build(request: Request):
+        design, entry = await design_of(request)
+        name = adapters.design_file_name(design)[: -len(".toml")] + "-build.zip"
+
+        def work(job):
+            def keep(proc):
+                job.on_cancel = proc.kill
+            data = adapters.build_zip(design, entry, progress=job.progress, on_process=keep)
+            return {"bytes": data, "media": "application/zip", "filename": name}
+
+        return JSONResponse(jobs.start("build.zip", work).status())
+
+    async def start_window(request: Request):
+        design, entry = await design_of(request)
+        job = jobs.start("window", lambda job: adapters.window_view(design, entry, store, progress=job.progress))
+        return JSONResponse(job.status())
+
+    def job_of(request: Request):
+        job = jobs.get(request.path_params["job"])
+        if job is None:
+            raise LeaffabError("no such job (it finished more than ten minutes ago, or this server restarted)")
+        return job
+
+    async def job_status(request: Request):
+        job = job_of(request)
+        status = job.status()
+        if status["state"] == "done" and job.kind == "window":
+            status["result"] = job.result
+        if status["state"] == "error":  # at its field, as every other error of the page
+            status["errors"] = [field_error(status["error"]).to_json_dict()]
+        return JSONResponse(status)
+
+    async def job_result(request: Request):
+        job = job_of(request)
+        if job.state != "done":
+            raise LeaffabError(f"the job is {job.state}, not done")
+        r = job.result
+        if isinstance(r, dict) and "bytes" in r:
+            return Response(r["bytes"], media_type=r["media"],
+                            headers={"content-disposition": f'attachment; filename="{r["filename"]}"'})
+        return JSONResponse(r)
+
+    async def job_cancel(request: Request):
+        job = job_of(request)
+        job.cancel()
+        return JSONResponse(job.status())
+
+    def busy_guarded(work):
+        async def checked(request: Request):
+            try:
+                return await work(request)
+            except Busy as exc:
+                return JSONResponse({"errors": [{"message": str(exc), "section": None, "key": None, "index": None}]},
+                                    status_code=503, headers={"retry-after": "5"})
+        return guarded(checked)
+
     routes = [
         Route("/", index),
         Route("/api/schema", schema),
@@ -180,6 +239,11 @@ def create_app(design_path: Path | None = None, *, allowed_hosts=("127.0.0.1", "
         Route("/api/build.zip", guarded(build_zip), methods=["POST"]),
         Route("/api/upload/design", guarded(upload_design), methods=["POST"]),
         Route("/api/upload/data", guarded(upload_data), methods=["POST"]),
+        Route("/api/jobs/build.zip", busy_guarded(start_build), methods=["POST"]),
+        Route("/api/jobs/window", busy_guarded(start_window), methods=["POST"]),
+        Route("/api/jobs/{job}", guarded(job_status), methods=["GET"]),
+        Route("/api/jobs/{job}", guarded(job_cancel), methods=["DELETE"]),
+        Route("/api/jobs/{job}/result", guarded(job_result), methods=["GET"]),
         Mount("/static", StaticFiles(directory=static), name="static"),
     ]
     middleware = [

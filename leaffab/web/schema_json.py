@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from leaffab.design.schema import REQUIRED, SECTIONS, Key, Section
+from leaffab.design.schema import REQUIRED, SECTIONS, Key, Section, _default_text, _range_text
 
 
 def _value(v):
@@ -31,6 +31,9 @@ def key_json(k: Key) -> dict:
         "minimum_exclusive": k.minimum_exclusive,
         "maximum_exclusive": k.maximum_exclusive,
         "choices": list(k.choices) if k.choices else None,
+        # The README's design-file reference, word for word (one function writes both).
+        "default_text": _default_text(k),
+        "range_text": _range_text(k).replace("`", ""),
     }
 
 

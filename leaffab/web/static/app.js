@@ -1,12 +1,15 @@
 // leaffab serve: the form is built from /api/schema (the loader's own declaration); every change
 // sends the whole design to the server, which answers with the views or with the loader's message
-// for the field it names. Nothing is loaded from anywhere but this server.
+// for the field it names. Slow work (the build ZIP, the capture window) runs as a job the page
+// polls, with its progress, and can cancel. Nothing is loaded from anywhere but this server.
 "use strict";
 
-const S = { schema: null, dataId: null, seq: 0, shownViews: 0, shownLayers: 0, errors: { views: [], layers: [] },
-            fold: null, foldKey: null, yaw: -0.7, pitch: 1.0, timer: null, t0: 0 };
+const S = { schema: null, dataId: null, pendingData: null, seq: 0, shownViews: 0, shownLayers: 0, refreshing: 0,
+            errors: { views: [], layers: [], other: [] }, lastGood: null,
+            fold: null, foldKey: null, yaw: -0.7, pitch: 1.0, timer: null, t0: 0, jobs: {} };
 // Test and benchmark hooks: whether the latest change's views are still to come, and timings.
-window.leaffab = { timings: [], viewsSeq: 0, layersSeq: 0, pendingViews: true, pendingLayers: true };
+window.leaffab = { timings: [], viewsSeq: 0, layersSeq: 0, foldSeq: 0, seq: 0, pendingViews: true, pendingLayers: true,
+                   jobs: {} };
 
 const $ = (sel) => document.querySelector(sel);
 const el = (tag, attrs = {}, ...kids) => {
@@ -17,16 +20,21 @@ const el = (tag, attrs = {}, ...kids) => {
   for (const kid of kids) if (kid) e.append(kid);
   return e;
 };
-const fid = (section, key, index) => `f-${section.replace(/\./g, "_")}${index === undefined ? "" : "-" + index}-${key}`;
+const fid = (section, key, index) => `f-${section.replace(/\./g, "_")}${index === undefined || index === null ? "" : "-" + index}-${key}`;
 const errKey = (section, key, index) => [section, index, key].filter((x) => x !== null && x !== undefined).join(".");
+// One spelling of each number wherever the page shows it (summary, trigger panel, landscape).
+const mJ = (J) => `${(J * 1000).toFixed(3)} mJ`;
+const mm = (m) => `${(m * 1000).toFixed(1)} mm`;
 
-function rangeText(k) {
-  const parts = [];
-  if (k.minimum !== null) parts.push((k.minimum_exclusive ? "> " : "≥ ") + k.minimum);
-  if (k.maximum !== null) parts.push((k.maximum_exclusive ? "< " : "≤ ") + k.maximum);
-  if (k.choices) parts.push("one of " + k.choices.join(", "));
-  const def = k.required ? "required" : (k.default === null ? "default: none" : "default " + JSON.stringify(k.default));
-  return [def, ...parts].join("; ");
+// The hint under each field: the README's design-file reference, word for word (default, range).
+function hintText(k) {
+  let def;
+  if (k.required) def = "required";
+  else if (k.default_text === "—") {
+    const m = /default:?\s+(.*)$/i.exec(k.doc || "");
+    def = m ? "default " + m[1] : "optional";
+  } else def = "default " + k.default_text;
+  return [def, k.range_text].filter(Boolean).join("; ");
 }
 
 function keyField(section, k, index) {
@@ -51,13 +59,13 @@ function keyField(section, k, index) {
     input = el("span", { class: "pair" },
       el("input", { type: "text", id, readonly: "", placeholder: "none", ...data }),
       el("label", { class: "button" }, "Upload", el("input", { type: "file", id: "up-data", hidden: "",
-        accept: ".csv,.tsv,.txt,.xlsx,.xls,.ods" })),
+        accept: ".csv,.tsv,.txt,.dat,.xlsx,.xlsm,.xls,.ods" })),
       el("button", { type: "button", id: "no-cal", title: "remove [calibration]" }, "×"));
   } else {
     const numeric = k.kind === "int" || k.kind === "float";
     input = el("input", { type: "text", id, inputmode: numeric ? (k.kind === "int" ? "numeric" : "decimal") : null, ...data });
   }
-  return el("div", { class: "field" }, label, input, el("span", { class: "hint", text: rangeText(k) }),
+  return el("div", { class: "field" }, label, input, el("span", { class: "hint", text: hintText(k) }),
             el("span", { class: "err", "data-err": errKey(section.name, k.name, index) }));
 }
 
@@ -79,10 +87,12 @@ function buildForm() {
   $("#up-data").addEventListener("change", uploadData);
   $("#no-cal").addEventListener("click", () => {
     for (const k of section("calibration").keys) setValue(document.getElementById(fid("calibration", k.name)), k, null);
-    S.dataId = null; changed();
+    S.dataId = null; S.pendingData = null; changed();
   });
   form.addEventListener("input", changed);
-  form.addEventListener("change", changed);
+  // A text field's "change" (on leaving it) repeats its "input" events: only the other controls'
+  // count, or a click right after typing would redraw (and move) the page under the pointer.
+  form.addEventListener("change", (e) => { if (!(e.target.matches("input[type=text]"))) changed(); });
 }
 
 const section = (name) => S.schema.sections.find((s) => s.name === name);
@@ -126,12 +136,11 @@ function setValue(input, k, v) {
 }
 
 const NUMBER = /^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/;
-function parseNumber(text, kind) {
+function parseNumber(text) {
   const t = text.trim();
   if (t === "") return null;
   if (!NUMBER.test(t)) return t;  // the loader names the key and says what it expected
-  const v = Number(t);
-  return kind === "float" && Number.isInteger(v) && !/[.eE]/.test(t) ? v : v;
+  return Number(t);
 }
 
 function getValue(input, k) {
@@ -139,10 +148,10 @@ function getValue(input, k) {
     return [...input.querySelectorAll("input")].filter((c) => c.checked).map((c) => c.value);
   }
   if (k.kind === "float_pair") {
-    const [a, b] = [...input.querySelectorAll("input")].map((x) => parseNumber(x.value, "float"));
+    const [a, b] = [...input.querySelectorAll("input")].map((x) => parseNumber(x.value));
     return a === null && b === null ? null : [a, b];
   }
-  if (k.kind === "int" || k.kind === "float") return parseNumber(input.value, k.kind);
+  if (k.kind === "int" || k.kind === "float") return parseNumber(input.value);
   return input.value === "" ? null : input.value;
 }
 
@@ -158,7 +167,10 @@ function collectLayers() {
   });
 }
 
-function collectDesign() {
+// The design table of the form. For the views, a [calibration] whose test data are not uploaded
+// here is left out (the views then use the design's own PET values, and the banner says so); the
+// design TOML keeps it, with its file name.
+function collectDesign({ forViews = true } = {}) {
   const design = {};
   for (const s of S.schema.sections) {
     if (s.array) { design[s.name] = collectLayers(); continue; }
@@ -167,7 +179,7 @@ function collectDesign() {
       const v = getValue(document.getElementById(fid(s.name, k.name)), k);
       if (v !== null) table[k.name] = v;
     }
-    if (s.name === "calibration" && table.data === undefined) continue;  // no test data: no [calibration]
+    if (s.name === "calibration" && (table.data === undefined || (forViews && !S.dataId))) continue;
     if (Object.keys(table).length === 0) continue;
     const parts = s.name.split(".");
     let node = design;
@@ -188,28 +200,84 @@ function fillForm(doc) {
   }
 }
 
+function inputOf(err) {
+  if (!err.key) return null;
+  const node = document.getElementById(fid(err.section, err.key, err.index));
+  if (!node) return null;
+  return node.matches("input, select") ? node : node.querySelector("input");
+}
+
+function allErrors() { return [...S.errors.views, ...S.errors.layers, ...S.errors.other]; }
+
 function showErrors() {
-  for (const e of document.querySelectorAll("[data-err]")) e.textContent = "";
+  for (const e of document.querySelectorAll("#design-form [data-err]")) e.textContent = "";
   for (const e of document.querySelectorAll(".bad")) { e.classList.remove("bad"); e.removeAttribute("aria-invalid"); }
-  for (const err of [...S.errors.views, ...S.errors.layers]) {
-    const candidates = [errKey(err.section, err.key, err.index), errKey(err.section, null, err.index), err.section, ""];
-    const target = candidates.map((c) => document.querySelector(`[data-err="${c}"]`)).find((x) => x);
-    if (target.textContent.includes(err.message)) continue;
-    target.textContent = (target.textContent ? target.textContent + " " : "") + err.message;
-    if (err.key) {
-      const input = document.getElementById(fid(err.section, err.key, err.index === null ? undefined : err.index));
-      if (input) {
-        const box = input.matches("input, select") ? input : input.querySelector("input");
-        if (box) { box.classList.add("bad"); box.setAttribute("aria-invalid", "true"); }
-      }
+  for (const err of allErrors()) {
+    const candidates = [errKey(err.section, err.key, err.index), errKey(err.section, null, err.index), err.section];
+    const target = candidates.filter((c) => c).map((c) => document.querySelector(`#design-form [data-err="${c}"]`)).find((x) => x);
+    if (target && !target.textContent.includes(err.message)) {
+      target.textContent = (target.textContent ? target.textContent + " " : "") + err.message;
     }
+    const box = inputOf(err);
+    if (box) { box.classList.add("bad"); box.setAttribute("aria-invalid", "true"); }
   }
+  renderBanner();
+}
+
+function focusField(box) {
+  box.scrollIntoView({ block: "center" });
+  box.focus({ preventScroll: true });
+}
+
+// The banner at the top: every error, with a link to its field, and what the views are showing
+// when it is not the design in the form.
+function renderBanner() {
+  const banner = $("#banner");
+  const items = [];
+  const seen = new Set();
+  for (const err of allErrors()) {
+    if (seen.has(err.message)) continue;
+    seen.add(err.message);
+    const p = el("p", { class: "error" }, el("span", { class: "msg", text: err.message }));
+    const box = inputOf(err) || (err.section ? document.querySelector(`#s-${err.section.replace(/\./g, "_")} input, #s-${err.section.replace(/\./g, "_")} select`) : null);
+    if (box) {
+      const where = err.key ? `[${err.section}] ${err.key}` : `[${err.section}]`;
+      const a = el("a", { href: "#" + box.id, "data-field": box.id, text: `go to ${where}` });
+      a.addEventListener("click", (e) => { e.preventDefault(); focusField(box); });
+      p.append(a);
+    }
+    items.push(p);
+  }
+  if (S.errors.views.length && S.lastGood) {
+    items.push(el("p", { class: "notice", text: `The views show the last design that worked (${S.lastGood}); ` +
+                         "they follow the form again once the error above is fixed." }));
+  }
+  if (S.pendingData && !S.dataId) {
+    const p = el("p", { class: "notice" }, el("span", { text: `This design's [calibration] data, ${S.pendingData}, is not ` +
+      "uploaded here: the views use the design's own PET values until it is." }));
+    const a = el("a", { href: "#" + fid("calibration", "data"), "data-field": fid("calibration", "data"), text: "upload it" });
+    a.addEventListener("click", (e) => { e.preventDefault(); $("#up-data").click(); });
+    p.append(a);
+    items.push(p);
+  }
+  banner.replaceChildren(...items);
+  banner.hidden = items.length === 0;
+  fitHeader();
+}
+
+function fitHeader() {
+  document.documentElement.style.setProperty("--header-h", `${$("#top").getBoundingClientRect().height}px`);
 }
 
 async function post(url, body) {
   const r = await fetch(url, { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
-  const json = r.headers.get("content-type").startsWith("application/json");
+  return answer(r);
+}
+
+async function answer(r) {
+  const json = (r.headers.get("content-type") || "").startsWith("application/json");
   const data = json ? await r.json() : await r.blob();
+  if (json && !r.ok && !data.errors) data.errors = [{ message: `the server answered ${r.status}`, section: null, key: null, index: null }];
   return { ok: r.ok && !(json && data.errors), status: r.status, data, headers: r.headers };
 }
 
@@ -218,11 +286,24 @@ function changed() {
   clearTimeout(S.timer);
   S.timer = setTimeout(refresh, 40);
   if (!S.t0) S.t0 = performance.now();
+  summaryState("updating…");
 }
 
+function mark(node, seq) { node.dataset.seq = String(seq); }
+
 async function refresh() {
+  S.refreshing += 1;
+  try {
+    await redraw();
+  } finally {
+    S.refreshing -= 1;
+  }
+}
+
+async function redraw() {
   S.timer = null;
   const seq = ++S.seq;
+  window.leaffab.seq = seq;
   const latest = () => seq === S.seq && S.timer === null;
   const t0 = S.t0 || performance.now();
   S.t0 = 0;
@@ -230,31 +311,43 @@ async function refresh() {
   const timing = { seq, views_ms: null, layers_ms: null };
   window.leaffab.timings.push(timing);
   $("#layers-status").textContent = "cutting…";
+  markWindowStale();
   // Pattern, landscape and trigger first: the slower folded shapes and laser layers would
   // otherwise hold the server's interpreter while the quick views wait.
   const r = await post("/api/views", doc);
   if (seq >= S.shownViews) {
     S.shownViews = seq;
     S.errors.views = r.ok ? [] : r.data.errors;
-    if (r.ok) renderViews(r.data);
+    if (r.ok) renderViews(r.data, seq);
     for (const v of document.querySelectorAll("#pattern-view, #landscape-view, #fold-view, #trigger")) {
       v.classList.toggle("stale", !r.ok);
     }
     showErrors();
+    if (latest()) summaryState(r.ok ? "" : "error: see above");
     timing.views_ms = performance.now() - t0;
     window.leaffab.viewsSeq = seq;
   }
   if (latest()) window.leaffab.pendingViews = false;
   // The folded shapes depend on [pattern] alone: ask again only when it changed.
   const patternKey = JSON.stringify(doc.design.pattern);
-  const folded = !r.ok || patternKey === S.foldKey ? Promise.resolve() : post("/api/folded", doc).then((f) => {
-    if (f.ok && seq >= S.shownViews) { S.fold = f.data; S.foldKey = patternKey; setFoldSlider(); drawFold(); }
-  });
+  let folded = Promise.resolve();
+  if (r.ok && patternKey === S.foldKey) {
+    mark($("#fold-view"), seq);
+    window.leaffab.foldSeq = Math.max(window.leaffab.foldSeq, seq);
+  } else if (r.ok) {
+    folded = post("/api/folded", doc).then((f) => {
+      if (f.ok && seq >= S.shownViews) {
+        S.fold = f.data; S.foldKey = patternKey; setFoldSlider(); drawFold();
+        mark($("#fold-view"), seq);
+        window.leaffab.foldSeq = Math.max(window.leaffab.foldSeq, seq);
+      }
+    });
+  }
   const layers = post("/api/layers", doc).then((l) => {
     if (seq < S.shownLayers) return;
     S.shownLayers = seq;
     S.errors.layers = l.ok ? [] : l.data.errors;
-    if (l.ok) renderLayers(l.data);
+    if (l.ok) { renderLayers(l.data); mark($("#layers-view"), seq); }
     $("#layers-view").classList.toggle("stale", !l.ok);
     $("#layers-status").textContent = l.ok ? "" : "(last valid design)";
     showErrors();
@@ -279,26 +372,43 @@ function svgNode(text) {
   return document.importNode(root, true);
 }
 
-function renderViews(v) {
+function summaryState(text) {
+  const st = $("#summary .state");
+  if (st) st.textContent = text ? ` · ${text}` : "";
+}
+
+function renderViews(v, seq) {
+  S.lastGood = v.name;
   $("#design-name").textContent = v.name;
+  mark($("#design-name"), seq);
+  document.title = `leaffab: ${v.name}`;
   const p = v.pattern;
   $("#crease-count").textContent = `${p.creases} creases (${p.mountain} mountain, ${p.valley} valley)`;
   $("#crease-count").dataset.creases = p.creases;
   $("#pattern-view").replaceChildren(svgNode(p.svg));
+  mark($("#pattern-view"), seq);
   renderLandscape(v.landscape);
+  mark($("#landscape-view"), seq);
   const pr = v.prediction;
   if (pr.ok) {
     const [lo, hi] = pr.threshold_height_interval_m;
-    $("#trigger").textContent = `h* = ${(pr.threshold_height_m * 1000).toFixed(1)} mm` +
-      (hi > lo ? ` (95%: ${(lo * 1000).toFixed(1)}–${(hi * 1000).toFixed(1)} mm)` : "") +
-      ` for a ${pr.ball_mass_g} g ball; ΔE_g = ${(pr.delta_E_g_J * 1000).toFixed(3)} mJ`;
+    $("#trigger").textContent = `h* = ${mm(pr.threshold_height_m)}` +
+      (hi > lo ? ` (95 %: ${(lo * 1000).toFixed(1)}–${(hi * 1000).toFixed(1)} mm)` : "") +
+      ` for a ${pr.ball_mass_g} g ball; ΔE_g = ${mJ(pr.delta_E_g_J)}`;
   } else {
     $("#trigger").textContent = "no trigger height: " + pr.note;
   }
   $("#trigger").dataset.heightM = pr.ok ? pr.threshold_height_m : "";
+  mark($("#trigger"), seq);
+  const summary = pr.ok ? `h* = ${mm(pr.threshold_height_m)} · ΔE_g = ${mJ(pr.delta_E_g_J)} · ${p.creases} creases`
+                        : `not bistable · ${p.creases} creases`;
+  $("#summary").replaceChildren(el("span", { class: "values", text: summary }), el("span", { class: "state" }));
+  mark($("#summary"), seq);
   const c = v.calibration;
   $("#cal-summary").textContent = c ? `Calibrated from ${c.source.file}: κ/w = ${c.kappa_per_width.value.toFixed(4)} ` +
-    `N·mm/rad/mm, rest ${c.rest_angle.value.toFixed(2)}° (R² ${c.r_squared.toFixed(4)})` : "No test data: the PET creases use the design's own values.";
+    `N*mm/rad/mm, rest ${c.rest_angle.value.toFixed(2)} deg (R² ${c.r_squared.toFixed(4)})`
+    : (S.pendingData ? `Not calibrated: upload ${S.pendingData}; the PET creases use the design's own values.`
+                     : "No test data: the PET creases use the design's own values.");
 }
 
 const SVGNS = "http://www.w3.org/2000/svg";
@@ -334,7 +444,7 @@ function renderLandscape(ls) {
     svg.append(svgEl("circle", { cx: X(m.psi_deg), cy: Y(m.energy_J * 1000), r: 5, fill: "#2e7d32", class: "minimum" }));
   }
   if (ls.peak) svg.append(svgEl("circle", { cx: X(ls.peak.psi_deg), cy: Y(ls.peak.energy_J * 1000), r: 5, fill: "#b3261e", class: "peak" }));
-  const note = ls.bistable ? `bistable: ΔE_g = ${(ls.delta_E_g_J * 1000).toFixed(3)} mJ, ξ = ${ls.xi.toFixed(3)}`
+  const note = ls.bistable ? `bistable: ΔE_g = ${mJ(ls.delta_E_g_J)}, ΔE_r = ${mJ(ls.delta_E_r_J)}, ξ = ${ls.xi.toFixed(3)}`
                            : `${ls.stable_states} stable state(s): not bistable`;
   const cap = document.createElement("p"); cap.className = "hint"; cap.textContent = note;
   $("#landscape-view").replaceChildren(svg, cap);
@@ -357,7 +467,7 @@ function drawFold() {
     const [a, b, c] = face.map((v) => view[v]);
     const nz = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
     const cell = f.faces_cell[k];
-    const light = 55 + 30 * Math.min(1, Math.abs(nz) / (s ? 1 : 1) / (r * r) * 2);
+    const light = 55 + 30 * Math.min(1, Math.abs(nz) / (r * r) * 2);
     ctx.beginPath();
     face.forEach((v, j) => { const [x, y] = view[v]; const px = cv.width / 2 + s * x, py = cv.height / 2 - s * y; j ? ctx.lineTo(px, py) : ctx.moveTo(px, py); });
     ctx.closePath();
@@ -365,6 +475,7 @@ function drawFold() {
     ctx.strokeStyle = "#334";
     ctx.fill(); ctx.stroke();
   }
+  $("#fold-view").dataset.faces = String(f.faces.length);
 }
 
 function renderLayers(d) {
@@ -378,42 +489,185 @@ function renderLayers(d) {
 
 function status(text) { $("#status").textContent = text; }
 
-async function download(url, fallbackName) {
-  status("preparing " + fallbackName + "…");
-  const r = await post(url, collectDesign());
-  if (!r.ok) { S.errors.views = r.data.errors; showErrors(); status("not downloaded: see the message"); return; }
-  const m = /filename="([^"]+)"/.exec(r.headers.get("content-disposition") || "");
-  const a = el("a", { href: URL.createObjectURL(r.data), download: m ? m[1] : fallbackName });
+// --- jobs: the build ZIP and the capture window, with their progress and a Cancel button --------
+
+const clock = (s) => `${Math.floor(s / 60)}:${String(Math.floor(s % 60)).padStart(2, "0")}`;
+
+function showJob(box, st) {
+  box.hidden = false;
+  const bar = box.querySelector("progress");
+  if (st.total) { bar.max = st.total; bar.value = st.done || 0; } else { bar.removeAttribute("value"); }
+  const count = st.total ? ` ${st.done}/${st.total}` : "";
+  box.querySelector(".job-text").textContent = `${st.stage}${count} · ${clock(st.stage_elapsed_s)} (${clock(st.elapsed_s)} in all)`;
+  box.dataset.state = st.state;
+}
+
+async function runJob(kind, url, doc, box) {
+  const start = await post(url, doc);
+  if (!start.ok) return { state: "error", errors: start.data.errors };
+  let st = start.data;
+  const cancel = box.querySelector(".cancel");
+  const onCancel = () => { fetch(`/api/jobs/${st.job}`, { method: "DELETE" }); cancel.disabled = true; };
+  cancel.disabled = false;
+  cancel.addEventListener("click", onCancel);
+  S.jobs[kind] = st.job;
+  window.leaffab.jobs[kind] = st;
+  try {
+    while (st.state === "running") {
+      showJob(box, st);
+      await new Promise((ok) => setTimeout(ok, 300));
+      const r = await answer(await fetch(`/api/jobs/${st.job}`));
+      if (!r.ok) return { state: "error", errors: r.data.errors };
+      st = r.data;
+      window.leaffab.jobs[kind] = st;
+    }
+    showJob(box, st);
+    return st;
+  } finally {
+    cancel.removeEventListener("click", onCancel);
+    box.hidden = true;
+  }
+}
+
+function jobErrors(errors) {
+  S.errors.other = errors;  // each at its field, as the server mapped it
+  showErrors();
+}
+
+async function downloadToml() {
+  status("preparing the design TOML…");
+  const r = await post("/api/design.toml", collectDesign({ forViews: false }));
+  if (!r.ok) { jobErrors(r.data.errors); status("not downloaded: " + r.data.errors[0].message); return; }
+  S.errors.other = []; showErrors();
+  save(r.data, r.headers, "design.toml");
+}
+
+function save(blob, headers, fallback) {
+  const m = /filename="([^"]+)"/.exec(headers.get("content-disposition") || "");
+  const a = el("a", { href: URL.createObjectURL(blob), download: m ? m[1] : fallback });
   document.body.append(a); a.click(); a.remove();
   setTimeout(() => URL.revokeObjectURL(a.href), 60000);
-  status("downloaded " + (m ? m[1] : fallbackName));
+  status("downloaded " + (m ? m[1] : fallback));
 }
+
+async function downloadZip() {
+  const button = $("#dl-zip");
+  button.disabled = true;
+  status("building…");
+  try {
+    const st = await runJob("zip", "/api/jobs/build.zip", collectDesign(), $("#zip-job"));
+    if (st.state === "done") {
+      const r = await answer(await fetch(`/api/jobs/${st.job}/result`));
+      if (!r.ok) { jobErrors(r.data.errors); status("not downloaded: " + r.data.errors[0].message); return; }
+      S.errors.other = []; showErrors();
+      save(r.data, r.headers, "build.zip");
+    } else if (st.state === "cancelled") {
+      status("build cancelled");
+    } else {
+      jobErrors(st.errors);
+      status("not downloaded: " + st.errors[0].message);
+    }
+  } finally {
+    button.disabled = false;
+  }
+}
+
+function markWindowStale() {
+  const res = $("#window-result");
+  if (res.dataset.seq && res.dataset.seq !== String(S.seq) && !res.classList.contains("stale")) {
+    res.classList.add("stale");
+    res.append(el("span", { class: "hint", text: " (for an earlier design: find it again)" }));
+  }
+}
+
+async function findWindow() {
+  const button = $("#find-window");
+  button.disabled = true;
+  const seq = S.seq;
+  const res = $("#window-result");
+  try {
+    const st = await runJob("window", "/api/jobs/window", collectDesign(), $("#window-job"));
+    if (st.state === "done") {
+      renderWindow(st.result);
+      res.classList.remove("stale");
+      mark(res, seq);
+      if (seq !== S.seq) markWindowStale();
+      S.errors.other = []; showErrors();
+    } else if (st.state === "cancelled") {
+      res.textContent = "Search cancelled.";
+      delete res.dataset.seq;
+    } else {
+      jobErrors(st.errors);
+      res.textContent = "No window: " + st.errors[0].message;
+      delete res.dataset.seq;
+    }
+  } finally {
+    button.disabled = false;
+  }
+}
+
+function renderWindow(w) {
+  const res = $("#window-result");
+  if (!w.ok) { res.textContent = "No window: " + w.note; return; }
+  const trig = w.h_trigger_m === null ? "no height up to the search limit triggers" : `triggers from ${mm(w.h_trigger_m)}`;
+  const hold = w.h_escape_m === null ? `holds up to the search limit (${mm(w.escape_search_limit_m)})`
+                                     : `holds up to ${mm(w.h_escape_m)}`;
+  const ends = el("span", { class: "ends", text: `${trig}, ${hold}` });
+  ends.dataset.hTriggerM = w.h_trigger_m === null ? "" : String(w.h_trigger_m);
+  ends.dataset.hEscapeM = w.h_escape_m === null ? "" : String(w.h_escape_m);
+  const sweep = el("ul", { class: "sweep", "aria-label": "drops simulated" });
+  for (const s of w.sweep) sweep.append(el("li", { class: s.outcome, text: `${Math.round(s.height_m * 1000)} mm: ${s.outcome.replace(/_/g, " ")}` }));
+  res.replaceChildren(ends, el("br"),
+    el("span", { class: "hint", text: `quasi-static h* = ${mm(w.h_star_m)}; a ${w.ball_mass_g} g ball on a ${w.leaf_mass_g.toFixed(2)} g ` +
+      `leaf, loss factor ${w.loss_factor.toPrecision(3)} (${w.loss_factor_source})` }), sweep);
+}
+
+// --- uploads --------------------------------------------------------------------------------------
 
 async function upload(url, file) {
   const r = await fetch(`${url}?name=${encodeURIComponent(file.name)}`, { method: "POST", body: await file.arrayBuffer() });
-  const data = await r.json();
-  return { ok: r.ok && !data.errors, data };
+  return answer(r);
+}
+
+// While a file is on its way the views are pending: what shows is about to be replaced.
+function pending(on) {
+  // a refused file changes nothing: pending only while a change is still on its way
+  const busy = on || S.refreshing > 0 || S.timer !== null;
+  window.leaffab.pendingViews = window.leaffab.pendingLayers = busy;
 }
 
 async function uploadDesign(ev) {
   const file = ev.target.files[0]; if (!file) return;
+  pending(true);
+  status(`opening ${file.name}…`);
   const r = await upload("/api/upload/design", file);
   ev.target.value = "";
-  if (!r.ok) { S.errors.views = r.data.errors; showErrors(); status("not opened: see the message"); return; }
+  if (!r.ok) { pending(false); jobErrors(r.data.errors); status(`not opened: ${r.data.errors[0].message}`); return; }
+  S.errors.other = [];
   S.dataId = null;
+  S.pendingData = r.data.data_name || null;
   fillForm(r.data.design);
-  status(`opened ${file.name}` + (r.data.data_name ? `; upload its test data ${r.data.data_name}` : ""));
+  status(`opened ${file.name}`);
   changed();
 }
 
 async function uploadData(ev) {
   const file = ev.target.files[0]; if (!file) return;
+  pending(true);
+  status(`uploading ${file.name}…`);
   const r = await upload("/api/upload/data", file);
   ev.target.value = "";
-  if (!r.ok) { S.errors.views = r.data.errors; showErrors(); return; }
+  if (!r.ok) { pending(false); jobErrors(r.data.errors); status(`not uploaded: ${r.data.errors[0].message}`); return; }
+  S.errors.other = [];
   S.dataId = r.data.data_id;
+  S.pendingData = null;
   document.getElementById(fid("calibration", "data")).value = r.data.data_name;
-  status(`test data ${r.data.data_name} (${r.data.bytes} bytes): fill in width_mm and the fixture`);
+  // Ask only for the fixture values still empty (width always; flap length and initial angle for a
+  // force-displacement export).
+  const empty = ["width_mm", "flap_length_mm", "initial_angle_deg"].filter(
+    (k) => document.getElementById(fid("calibration", k)).value.trim() === "");
+  status(`test data ${r.data.data_name} (${r.data.bytes} bytes)` +
+         (empty.length ? `: fill in ${empty.join(", ")} of [calibration]` : ": calibrating"));
   changed();
 }
 
@@ -438,9 +692,12 @@ async function main() {
   S.dataId = initial.data_id;
   $("#psi").addEventListener("input", drawFold);
   $("#up-design").addEventListener("change", uploadDesign);
-  $("#dl-toml").addEventListener("click", () => download("/api/design.toml", "design.toml"));
-  $("#dl-zip").addEventListener("click", () => download("/api/build.zip", "build.zip"));
+  $("#dl-toml").addEventListener("click", downloadToml);
+  $("#dl-zip").addEventListener("click", downloadZip);
+  $("#find-window").addEventListener("click", findWindow);
+  window.addEventListener("resize", fitHeader);
   dragToTurn();
+  fitHeader();
   document.body.dataset.ready = "1";
   await refresh();
 }
