@@ -95,6 +95,9 @@ def run(args) -> int:
                            f"({len(files)} files)")
     if len(widths) == 1:
         widths = widths * len(files)
+    from leaffab.progress import counted
+
+    # A large export takes seconds to read and fit: the files are counted, each shown with its time.
     results = [calibrate_file(
         path,
         width_mm=width,
@@ -102,7 +105,7 @@ def run(args) -> int:
         initial_angle_deg=args.initial_angle,
         columns={r: getattr(args, f"{r}_col") for r in ROLE_FLAGS},
         sheet=args.sheet, block=args.block, specimen=args.specimen, assume_units=args.assume_units,
-    ) for path, width in zip(files, widths)]
+    ) for path, width in counted(common.progress(args), "calibrate: files read and fitted", list(zip(files, widths)))]
     if len(results) == 1:
         result = results[0]
     else:

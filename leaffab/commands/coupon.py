@@ -58,8 +58,10 @@ def run(args) -> int:
     if args.kerf is not None and not (args.kerf >= 0 and math.isfinite(args.kerf)):
         raise LeaffabError(f"--kerf {args.kerf:g}: expected a kerf width >= 0 mm")
     design = common.load(args)
+    progress = common.progress(args)
     gaps = _gaps(args.gaps, design)
     width, source = (args.width, "as given") if args.width is not None else (None, None)
+    progress(f"coupon: planning {len(gaps)} coupon{'' if len(gaps) == 1 else 's'} of the {args.crease} crease")
     cs = fabricate_coupons(design, gaps_mm=gaps, role=args.crease, width_mm=width, flap_length_mm=args.flap_length,
                            kerf_mm=args.kerf)
     if source is None:
@@ -77,6 +79,7 @@ def run(args) -> int:
         kept = tuple(g for g in gaps if g not in dropped)
         cs = fabricate_coupons(design, gaps_mm=kept, role=args.crease, width_mm=cs.width_mm,
                                flap_length_mm=args.flap_length, kerf_mm=args.kerf)
+    progress(f"coupon: cut files and instructions for {len(cs.gaps_mm)} coupon{'' if len(cs.gaps_mm) == 1 else 's'}")
     outputs = coupon_outputs(cs, formats=formats, initial_angle_deg=args.initial_angle, width_source=source,
                              merged=merged)
     outdir = Path(args.output)

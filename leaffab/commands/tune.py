@@ -36,7 +36,8 @@ def run(args) -> int:
     if args.target_window is not None:
         return _run_window(args, design)
     target_m = args.target_height / 1000.0
-    result = tune(design, target_m, common.calibration(args, design), min_gap_mm=args.min_gap)
+    result = tune(design, target_m, common.calibration(args, design), min_gap_mm=args.min_gap,
+                  progress=common.progress(args))
     if args.output:
         _write_tuned(args, design, result.best.gap_mm, f"tuned to a {args.target_height:g} mm trigger height")
     if args.json:

@@ -42,7 +42,8 @@ def run(args) -> int:
     if args.csv:
         common.require_suffix(args.csv, (".csv",), "--csv")
     design = common.load(args)
-    m = xi_map(design, step_deg=args.step)
+    progress = common.progress(args)
+    m = xi_map(design, step_deg=args.step, progress=progress)
     protect = common.inputs(args, design)
     outputs = []
     if args.csv:
@@ -54,7 +55,10 @@ def run(args) -> int:
             fig = pl.xi_figure(m, title=f"{design.name}: energy ratio $\\xi$")
             outputs.append((args.plot, pl.render(fig, args.plot)))
         if args.plot_family:
-            curves = [(r, landscape(design, rest_main_deg=r, rest_boundary_deg=-r)) for r in range(0, 181, 20)]
+            from leaffab.progress import counted
+
+            curves = [(r, landscape(design, rest_main_deg=r, rest_boundary_deg=-r))
+                      for r in counted(progress, "xi-map: family curves", range(0, 181, 20))]
             outputs.append((args.plot_family, pl.render(pl.family_figure(curves), args.plot_family, "--plot-family")))
     atomic.write_many(outputs, protect=protect)
     bi = m.bistable

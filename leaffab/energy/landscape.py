@@ -365,7 +365,7 @@ def _parabolic(E: np.ndarray, k: np.ndarray, keep: np.ndarray) -> np.ndarray:
     return np.where(keep | (curv == 0) | ~np.isfinite(v), e0, v)
 
 
-def xi_map(design, *, step_deg: float = 1.0, points: int = MAP_POINTS, pattern=None) -> XiMap:
+def xi_map(design, *, step_deg: float = 1.0, points: int = MAP_POINTS, pattern=None, progress=None) -> XiMap:
     """dE_g, dE_r and xi over rest_main in [0, 180] deg x rest_boundary in [-180, 0] deg.
 
     Vectorised over the whole grid: with the role angles of one sampled path, E at every grid point
@@ -373,7 +373,8 @@ def xi_map(design, *, step_deg: float = 1.0, points: int = MAP_POINTS, pattern=N
     grid point, which no energy difference sees). Minima and the peak are found on the samples as
     in :func:`landscape` and their energies refined by the parabola through their neighbours, except
     at psi = 0 and the branch ends, where the sample is kept (E has a kink or an end there). With the
-    default ``points`` this reproduces :func:`landscape` to about 1e-6 relative in dE.
+    default ``points`` this reproduces :func:`landscape` to about 1e-6 relative in dE. ``progress``
+    hears the rows of rest_main done (:mod:`leaffab.progress`).
     """
     if not (math.isfinite(step_deg) and MIN_MAP_STEP_DEG <= step_deg <= 180):
         raise LeaffabError(f"--step: must be in [{MIN_MAP_STEP_DEG:g}, 180] deg, got {step_deg:g}")
@@ -405,6 +406,8 @@ def xi_map(design, *, step_deg: float = 1.0, points: int = MAP_POINTS, pattern=N
     branch_point[[0, i0, P - 1]] = True
     block = max(1, int(2_000_000 // (nj * P)))
     for s in range(0, ni, block):
+        if progress is not None:
+            progress("xi-map: rest-angle rows", s, ni)
         E = base[s : s + block, None, :] - cb[None, :, :]
         mins = local_minima(E)
         e_open = np.where(mins[..., :i0], E[..., :i0], np.inf)
@@ -422,6 +425,8 @@ def xi_map(design, *, step_deg: float = 1.0, points: int = MAP_POINTS, pattern=N
         bi = has_o & has_c
         out_g[s : s + block] = np.where(bi, e_p - e_o, np.nan)
         out_r[s : s + block] = np.where(bi, e_p - e_c, np.nan)
+    if progress is not None:
+        progress("xi-map: rest-angle rows", ni, ni)
     with np.errstate(invalid="ignore", divide="ignore"):
         xi = (out_g - out_r) / (out_g + out_r)
     return XiMap(rest_main, rest_boundary, out_g, out_r, xi, states, P)

@@ -79,8 +79,9 @@ def _nice_gap(lo: float, hi: float) -> float:
 
 
 def gap_options(design: Design, calibration: CalibrationValues | None = None, *,
-                min_gap_mm: float = MIN_GAP_MM) -> tuple[GapOption, ...]:
-    """Every distinct perforation reachable with gaps >= ``min_gap_mm``, by increasing gap."""
+                min_gap_mm: float = MIN_GAP_MM, progress=None) -> tuple[GapOption, ...]:
+    """Every distinct perforation reachable with gaps >= ``min_gap_mm``, by increasing gap;
+    ``progress`` hears the gap ranges tried (:mod:`leaffab.progress`)."""
     from leaffab.energy.springs import springs_for
 
     if calibration is None:
@@ -99,7 +100,9 @@ def gap_options(design: Design, calibration: CalibrationValues | None = None, *,
     edges = [min_gap_mm] + sorted(b for b in breaks if b > min_gap_mm) + [max(top, min_gap_mm) + 1.0]
     options = []
     seen = set()
-    for lo, hi in zip(edges[:-1], edges[1:]):
+    for k, (lo, hi) in enumerate(zip(edges[:-1], edges[1:])):
+        if progress is not None:
+            progress("tune: gap ranges", k, len(edges) - 1)
         if lo < design.pet.gap_mm <= hi:
             gap = design.pet.gap_mm  # the design's own gap stands for its cut count
         else:
@@ -111,15 +114,17 @@ def gap_options(design: Design, calibration: CalibrationValues | None = None, *,
         seen.add(cuts)
         h = predict(tuned, calibration).threshold_height_m
         options.append(GapOption(gap, (lo, hi if hi < edges[-1] else math.inf), cuts, h))
+    if progress is not None:
+        progress("tune: gap ranges", len(edges) - 1, len(edges) - 1)
     return tuple(options)
 
 
 def tune(design: Design, target_height_m: float, calibration: CalibrationValues | None = None, *,
-         min_gap_mm: float = MIN_GAP_MM, n_nearest: int = 5) -> Tuning:
+         min_gap_mm: float = MIN_GAP_MM, n_nearest: int = 5, progress=None) -> Tuning:
     """The reachable PET gap whose threshold is nearest ``target_height_m`` (m)."""
     if not (math.isfinite(target_height_m) and target_height_m > 0):
         raise LeaffabError(f"--target-height: must be a height > 0 m, got {target_height_m:g}")
-    options = gap_options(design, calibration, min_gap_mm=min_gap_mm)
+    options = gap_options(design, calibration, min_gap_mm=min_gap_mm, progress=progress)
     ranked = sorted(options, key=lambda o: (abs(o.threshold_height_m - target_height_m), o.gap_mm))
     return Tuning(
         target_height_m=float(target_height_m),
