@@ -37,6 +37,7 @@ class TerminalProgress:
 
             cols, rows = _screen()
             fmt = ("leaffab: {desc} {n_fmt}/{total_fmt} [{elapsed}<{remaining}]" if total is not None
+                   else "leaffab: {desc} {n_fmt} [{elapsed}]" if done is not None  # counted, end unknown
                    else "leaffab: {desc} [{elapsed}]")
             self._bar = tqdm(total=total, initial=done or 0, desc=stage, file=self._stream, bar_format=fmt,
                              mininterval=MIN_INTERVAL_S, ncols=cols, nrows=rows, leave=True)
@@ -62,26 +63,36 @@ def _screen() -> tuple[int, int]:
 
 
 class JsonProgress:
-    """Each call as one JSON line on ``stream`` (the same stage at most every
-    :data:`MIN_INTERVAL_S`, but always its first and last count)."""
+    """Each call as one JSON line on ``stream``: the same stage at most every
+    :data:`MIN_INTERVAL_S`, but always its first and last count; a call held back is written when
+    the next stage starts or the run ends, so the last count of a stage is never lost."""
 
     def __init__(self, stream, clock=time.monotonic):
         self._stream, self._clock = stream, clock
         self._stage = None
+        self._held = None
         self._t0 = self._last = 0.0
 
-    def __call__(self, stage: str, done: int | None = None, total: int | None = None) -> None:
-        now = self._clock()
-        if stage != self._stage:
-            self._stage, self._t0 = stage, now
-        elif now - self._last < MIN_INTERVAL_S and done not in (0, total):
-            return
+    def _write(self, stage, done, total, now) -> None:
         self._last = now
         self._stream.write(json_line(stage, done, total, now - self._t0) + "\n")
         self._stream.flush()
 
+    def __call__(self, stage: str, done: int | None = None, total: int | None = None) -> None:
+        now = self._clock()
+        if stage != self._stage:
+            self.close()
+            self._stage, self._t0 = stage, now
+        elif now - self._last < MIN_INTERVAL_S and done not in (0, total):
+            self._held = (stage, done, total, now)
+            return
+        self._held = None
+        self._write(stage, done, total, now)
+
     def close(self) -> None:
-        pass
+        if self._held is not None:
+            self._write(*self._held)
+            self._held = None
 
 
 class NoProgress:

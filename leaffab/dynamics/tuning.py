@@ -43,18 +43,26 @@ def _h_star(design, calibration) -> float:
 
 
 def tune_window(design, target_m: float, calibration=None, *, loss_factor=None, loss_source=None,
-                min_gap_mm: float = 1.0, progress=lambda msg: None) -> tuple[WindowOption, list[WindowOption]]:
-    """The best gap option (largest margin) and every option tried."""
+                min_gap_mm: float = 1.0, progress=None) -> tuple[WindowOption, list[WindowOption]]:
+    """The best gap option (largest margin) and every option tried; ``progress`` hears the windows
+    searched (of the design and of each gap tried) and each window's drops (:mod:`leaffab.progress`)."""
     from leaffab.design.loader import with_pet_gap
     from leaffab.dynamics.model import drop_model
     from leaffab.dynamics.window import capture_window
     from leaffab.prediction.tuning import gap_options
+    from leaffab.progress import silent, within
+
+    progress = progress or silent
 
     if not (math.isfinite(target_m) and target_m > 0):
         raise LeaffabError(f"--target-window: must be a height > 0 m, got {target_m:g}")
-    options = list(gap_options(design, calibration, min_gap_mm=min_gap_mm))
-    progress("tune: window of the design itself")
-    base = capture_window(drop_model(design, calibration, loss_factor=loss_factor, loss_source=loss_source))
+    options = list(gap_options(design, calibration, min_gap_mm=min_gap_mm, progress=progress))
+    windows = 1 + min(CANDIDATES, len(options))
+    progress("tune: windows searched", 0, windows)
+    cache: dict = {}  # the PET gap changes the springs, not the geometry: one set of geometry tables
+    base = capture_window(drop_model(design, calibration, loss_factor=loss_factor, loss_source=loss_source,
+                                     cache=cache), progress=within(progress, "tune: the design itself"))
+    progress("tune: windows searched", 1, windows)
     h_star = _h_star(design, calibration)
     if base.h_trigger_m is None:
         raise LeaffabError(f"{design.source or design.name}: no drop up to 10 m triggers this design")
@@ -63,10 +71,11 @@ def tune_window(design, target_m: float, calibration=None, *, loss_factor=None, 
     options.sort(key=lambda o: -min(math.log(target_m / (r_t * o.threshold_height_m)),
                                     math.log(r_e * o.threshold_height_m / target_m)))
     tried = []
-    for o in options[:CANDIDATES]:
-        progress(f"tune: window for gap {o.gap_mm:g} mm")
+    for k, o in enumerate(options[:CANDIDATES]):
         d = with_pet_gap(design, o.gap_mm)
-        w = capture_window(drop_model(d, calibration, loss_factor=loss_factor, loss_source=loss_source))
+        w = capture_window(drop_model(d, calibration, loss_factor=loss_factor, loss_source=loss_source, cache=cache),
+                           progress=within(progress, f"tune: gap {o.gap_mm:g} mm"))
+        progress("tune: windows searched", 2 + k, windows)
         tried.append(WindowOption(o.gap_mm, o.threshold_height_m, w.h_trigger_m, w.h_escape_m, w.escape_limit_m,
                                   margin(target_m, w.h_trigger_m, w.h_escape_m, w.escape_limit_m)))
     scored = [t for t in tried if t.margin is not None]

@@ -275,34 +275,31 @@ def build_zip(design, entry: DataFile | None, *, progress=None, on_process=None)
 
 def window_view(design, entry: DataFile | None, store: Store, *, progress=None) -> dict:
     """The capture window of ``design`` (``leaffab window`` without its band, docs/model.md §9) with
-    the inputs the build uses: the uploaded test data's calibration and loss factor."""
-    from leaffab.dynamics.model import drop_model
-    from leaffab.dynamics.window import capture_window, margin_height
-    from leaffab.prediction.threshold import NotBistableError, predict
+    the inputs ``leaffab build`` uses: the uploaded test data's calibration and loss factor, flagged
+    synthetic when they are the bundled example (:func:`leaffab.dynamics.answer.inputs_from_design`,
+    shown the upload's own bytes, never a path from the page)."""
+    from leaffab.dynamics.answer import inputs_from_design, window_document
+    from leaffab.prediction.threshold import NotBistableError
 
-    values = eta = src = None
+    values = result = None
     if design.calibration is not None:
         from leaffab.prediction.calibrated import from_cal_json
 
         result = calibration_result(design, entry, store)
         values = from_cal_json(result.to_json_dict(), where=entry.name)
-        loss = getattr(result, "loss", None)
-        eta, src = (None, None) if loss is None else (loss.value, f"fitted by calibrate ({entry.name})")
-    if progress is not None:
-        progress("window: drop model")
+    with tempfile.TemporaryDirectory(prefix="leaffab-serve-") as tmp:
+        seen = design
+        if entry is not None:
+            (Path(tmp) / entry.name).write_bytes(entry.content)
+            seen = replace(design, calibration=replace(design.calibration, data=Path(tmp) / entry.name))
+        inputs = inputs_from_design(seen, values, result)
     try:
-        pred = predict(design, values)
+        doc = window_document(design, inputs, band=False, progress=progress or (lambda *a: None))
     except NotBistableError as exc:
         return {"ok": False, "name": design.name, "note": str(exc).split(": ", 1)[-1]}
-    model = drop_model(design, values, loss_factor=eta, loss_source=src)
-    if progress is not None:
-        progress("window: searching the drop heights")
-    w = capture_window(model)
-    return {"ok": True, "name": design.name, "h_trigger_m": w.h_trigger_m, "h_escape_m": w.h_escape_m,
-            "escape_search_limit_m": w.escape_limit_m, "margin_height_m": margin_height(w), "sweep": w.sweep_json(),
-            "h_star_m": pred.threshold_height_m, "leaf_mass_g": model.tables.mass_kg * 1000,
-            "ball_mass_g": model.ball_mass_kg * 1000, "loss_factor": model.loss_factor,
-            "loss_factor_source": model.loss_source}
+    return {"ok": True, "name": design.name, **{k: doc[k] for k in (
+        "h_trigger_m", "h_escape_m", "escape_search_limit_m", "margin_height_m", "sweep", "h_star_m", "leaf_mass_g",
+        "ball_mass_g", "loss_factor", "loss_factor_source", "restitution", "calibration_synthetic")}}
 
 
 def zip_files(files: dict[str, bytes]) -> bytes:

@@ -619,7 +619,8 @@ function renderWindow(w) {
   for (const s of w.sweep) sweep.append(el("li", { class: s.outcome, text: `${Math.round(s.height_m * 1000)} mm: ${s.outcome.replace(/_/g, " ")}` }));
   res.replaceChildren(ends, el("br"),
     el("span", { class: "hint", text: `quasi-static h* = ${mm(w.h_star_m)}; a ${w.ball_mass_g} g ball on a ${w.leaf_mass_g.toFixed(2)} g ` +
-      `leaf, loss factor ${w.loss_factor.toPrecision(3)} (${w.loss_factor_source})` }), sweep);
+      `leaf, restitution ${w.restitution}, loss factor ${w.loss_factor.toPrecision(3)} (${w.loss_factor_source})` +
+      (w.calibration_synthetic ? "; the calibration is SYNTHETIC example data, so are these heights" : "") }), sweep);
 }
 
 // --- uploads --------------------------------------------------------------------------------------
