@@ -38,9 +38,9 @@ class QuantityError(ValueError):
 
 
 def _registry():
-    from leaffab.readers.units import _registry as readers_registry
+    from leaffab.readers.units import unit_registry
 
-    return readers_registry()
+    return unit_registry()
 
 
 def parse_quantity(text: str, unit: str) -> tuple[float, bool]:

@@ -33,13 +33,17 @@ def run(args) -> int:
     if args.output:
         common.require_suffix(args.output, (".toml",), "-o")
     design = common.load(args)
+    protect = common.inputs(args, design)  # one set of inputs for both ways of tuning
+    if args.output:
+        atomic.check_targets([args.output], protect=protect)  # before the tuning runs
     if args.target_window is not None:
-        return _run_window(args, design)
+        return _run_window(args, design, protect)
     target_m = args.target_height / 1000.0
     result = tune(design, target_m, common.calibration(args, design), min_gap_mm=args.min_gap,
                   progress=common.progress(args))
     if args.output:
-        _write_tuned(args, design, result.best.gap_mm, f"tuned to a {args.target_height:g} mm trigger height")
+        _write_tuned(args, design, result.best.gap_mm, f"tuned to a {args.target_height:g} mm trigger height",
+                     protect)
     if args.json:
         common.print_json(result.to_json_dict())
         return 0
@@ -56,7 +60,7 @@ def run(args) -> int:
     return 0
 
 
-def _write_tuned(args, design, gap_mm: float, why: str) -> None:
+def _write_tuned(args, design, gap_mm: float, why: str, protect) -> None:
     """``-o TUNED.toml``: the user's design file with its name, description and [pet] gap_mm
     changed and every other line kept (:func:`leaffab.design.edit.edited_design_files`)."""
     from leaffab import atomic
@@ -65,19 +69,19 @@ def _write_tuned(args, design, gap_mm: float, why: str) -> None:
     files = edited_design_files(design, {
         "design": {"name": f"{design.name}-tuned", "description": f"{design.name} with [pet] gap_mm {why}"},
         "pet": {"gap_mm": float(gap_mm)}}, destination=args.output)
-    atomic.write_many(files, protect=common.inputs(args, design))
+    atomic.write_many(files, protect=protect)
 
 
-def _run_window(args, design) -> int:
-    from leaffab.dynamics.inputs import calibration_and_loss
+def _run_window(args, design, protect) -> int:
+    from leaffab.dynamics.answer import inputs_from_args
     from leaffab.dynamics.tuning import tune_window
 
     target_m = args.target_window / 1000.0
-    cal, eta, src = calibration_and_loss(args, design)
-    best, tried = tune_window(design, target_m, cal, loss_factor=eta, loss_source=src,
-                              min_gap_mm=args.min_gap, progress=common.progress(args))
+    inputs = inputs_from_args(args, design)
+    best, tried = tune_window(design, target_m, inputs.calibration, loss_factor=inputs.loss_factor,
+                              loss_source=inputs.loss_source, min_gap_mm=args.min_gap, progress=common.progress(args))
     if args.output:
-        _write_tuned(args, design, best.gap_mm, f"tuned to hold a {args.target_window:g} mm drop")
+        _write_tuned(args, design, best.gap_mm, f"tuned to hold a {args.target_window:g} mm drop", protect)
     if args.json:
         common.print_json({"target_window_m": target_m, "best": best.to_json_dict(),
                            "tried": [t.to_json_dict() for t in tried]})

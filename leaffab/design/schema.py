@@ -367,6 +367,16 @@ def _default_text(k: Key) -> str:
     return f"{k.default:g}"
 
 
+def default_text(k: Key) -> str:
+    """The default of ``k`` as the design-file reference writes it (the web form's hints too)."""
+    return _default_text(k)
+
+
+def range_text(k: Key) -> str:
+    """The range of ``k`` as the design-file reference writes it."""
+    return _range_text(k)
+
+
 def reference_markdown() -> str:
     """The design-file reference as Markdown tables, one per section (used in the README)."""
     out = []

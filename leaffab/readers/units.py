@@ -97,6 +97,12 @@ def _compact(u: str) -> str:
     return re.sub(r"[\s*·.×⋅\-]", "", u).lower()
 
 
+def unit_registry():
+    """pint's registry, shared by the readers and the command line's quantities
+    (:mod:`leaffab.commands.quantities`): one per process."""
+    return _registry()
+
+
 @functools.cache
 def _registry():
     """pint's default registry, built once per process (building it takes about 0.3 s)."""
