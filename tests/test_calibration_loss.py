@@ -92,7 +92,7 @@ def test_a_malformed_loss_factor_in_cal_json_is_named_not_replaced_by_the_guess(
     text = cal.read_text()
     value = json.loads(text)["loss_factor"]["value"]
     cal.write_text(text.replace(f'"value": {json.dumps(value)}', f'"value": {bad}', 1))
-    code, out, err = run_cli("drop", template_path("paper-prototype"), "--height", "0.5", "--calibration", cal)
+    code, out, err = run_cli("drop", template_path("paper-prototype"), "--height", "500", "--calibration", cal)
     if bad.startswith("null"):  # the file is no JSON at all
         assert code == 2 and "not a JSON calibration file" in err
         return
@@ -108,7 +108,7 @@ def test_a_cal_json_without_a_loss_factor_takes_the_guess(run_cli, tmp_path):
     doc = json.loads(cal.read_text())
     del doc["loss_factor"]
     cal.write_text(json.dumps(doc))
-    code, out, _ = run_cli("drop", template_path("paper-prototype"), "--height", "0.5", "--calibration", cal)
+    code, out, _ = run_cli("drop", template_path("paper-prototype"), "--height", "500", "--calibration", cal)
     assert code == 0 and "loss factor       0.1 (default (a guess))" in out
 
 
@@ -124,7 +124,7 @@ def test_a_malformed_loss_factor_stderr_in_cal_json_is_named(run_cli, tmp_path, 
     doc = json.loads(cal.read_text())
     doc["loss_factor"]["stderr"] = json.loads(bad)
     cal.write_text(json.dumps(doc))
-    code, out, err = run_cli("drop", template_path("paper-prototype"), "--height", "0.5", "--calibration", cal)
+    code, out, err = run_cli("drop", template_path("paper-prototype"), "--height", "500", "--calibration", cal)
     assert code == 2 and err.startswith(f"leaffab: error: {cal}: loss_factor.stderr is ") and out == "", err
 
 

@@ -343,7 +343,7 @@ def test_both_ways_of_tune_protect_the_designs_calibration_data_before_any_work(
     shutil.copy(CSV, tmp_path / "data.toml")
     d = tmp_path / "d.toml"
     d.write_text(design_text(**{'data = "../calibration/pet-crease-cyclic-100.csv"': 'data = "data.toml"'}))
-    refused(run_cli, "tune", d, target, "0.3", "-o", tmp_path / "data.toml", mentions="refusing to overwrite an input",
+    refused(run_cli, "tune", d, target, "300", "-o", tmp_path / "data.toml", mentions="refusing to overwrite an input",
             folder=tmp_path)
 
 
