@@ -28,6 +28,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from leaffab import atomic
     from leaffab.prediction.tuning import tune
 
     if args.output:
