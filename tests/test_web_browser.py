@@ -25,7 +25,6 @@ pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium (Deb
 
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
          "--disable-component-update", "--no-first-run", "--disable-sync"]
-SCREENSHOT = Path(__file__).resolve().parents[1] / "docs" / "img" / "serve.png"
 
 
 def wait_for(page, expression: str, timeout_s: float = 60.0):
@@ -202,11 +201,21 @@ def test_the_page_fits_a_phone_screen(page):
     assert form[0] <= 390 and views <= form[1]  # one column: the results first, the form below them
 
 
-def test_screenshot_for_the_readme(page):
-    """docs/img/serve.png in the README is this test's picture of the page."""
-    page.set_viewport_size({"width": 1280, "height": 900})
-    page.wait_for_timeout(100)
-    png = page.screenshot()
-    assert png[:8] == b"\x89PNG\r\n\x1a\n"
-    if SCREENSHOT.parent.is_dir():
-        SCREENSHOT.write_bytes(png)
+def test_the_readme_picture_script_takes_the_whole_page_at_1280_by_900_into_the_file_it_is_given(page, tmp_path):
+    """docs/make_serve_picture.py makes the README's docs/img/serve.png; here it writes into
+    tmp_path only (a test never writes the repository), and Pillow reads the picture back."""
+    import importlib.util
+
+    from PIL import Image
+
+    script = Path(__file__).resolve().parents[1] / "docs" / "make_serve_picture.py"
+    spec = importlib.util.spec_from_file_location("make_serve_picture", script)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    page.set_viewport_size({"width": 390, "height": 844})  # the script sets its own size
+    out = mod.picture(page, tmp_path / "serve.png")
+    with Image.open(out) as im:
+        assert (im.format, im.size) == ("PNG", (1280, 900))
+        colours = im.convert("RGB").getcolors(maxcolors=1 << 20)
+    assert colours is not None and len(colours) > 50  # drawn views, not a blank page
+    assert page.evaluate("document.querySelectorAll('#layers-view figure svg').length") == 7
