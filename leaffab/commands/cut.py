@@ -54,8 +54,12 @@ def run(args) -> int:
         raise LeaffabError(f"--kerf {args.kerf:g}: expected a kerf width >= 0 mm")
     outdir = Path(args.output)  # an empty -o is refused by the CLI, never read as "."
     design = common.load(args)
-    outputs = cut_outputs(design, fab=fabricate(design, kerf_mm=args.kerf), formats=formats,
-                          dxf_version=args.dxf_version)
+    progress = common.progress(args)
+    progress("cut: the laminate as cut")
+    fab = fabricate(design, kerf_mm=args.kerf)
+    progress("cut: layer files")
+    outputs = cut_outputs(design, fab=fab, formats=formats, dxf_version=args.dxf_version)
+    progress(f"cut: writing {len(outputs)} files to {outdir}")
     written, notes = atomic.publish_folder(outdir, outputs, protect=common.inputs(args, design))
     for path in written:
         print(path)
