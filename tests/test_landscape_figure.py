@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from shapely.geometry import LineString, box
 
-from leaffab.energy.landscape import landscape
+from leaffab.asbuilt import landscape  # the springs of the laminate as cut, as the report and `leaffab landscape` draw it
 from leaffab.plots.landscape import GAP_LABEL_GID, landscape_figure
 
 CASES = [("paper-prototype", None, None), ("theory-identical-kappa", None, None), ("theory-identical-kappa", 150, -10),
