@@ -278,7 +278,7 @@ def test_the_report_fits_the_screen_and_its_layer_details_are_readable(report, w
         full = page.evaluate("""() => { const d = document.querySelector('figure[data-layer="pet"] details.zoom');
             const img = d.querySelector('img'), box = d.querySelector('.canvas');
             return [img.getBoundingClientRect().width, box.getBoundingClientRect().width]; }""")
-        from leaffab.fabrication.cutset import fabricate
+        from leaffab.asbuilt import fabricate  # the layers as cut, as the report draws them
 
         fab = fabricate(load_design(template_path("paper-prototype")))
         x0, _, x1, _ = fab.marks.frame_mm
