@@ -34,3 +34,19 @@ def main_from_sub(rho_sub, alpha):
     """Inverse of :func:`sub_angle`: rho_M from rho_S."""
     half = np.asarray(rho_sub, dtype=float) / 2
     return 2 * np.arctan2(np.sin(half) * np.cos(alpha), np.cos(half))
+
+
+def sub_angle_slope(rho_main, alpha):
+    """``d rho_S / d rho_M`` of :func:`sub_angle`: ``cos(alpha) / (cos^2(alpha) cos^2(h) + sin^2(h))``
+    with ``h = rho_M / 2`` (the derivative of ``2 atan(tan(h) / cos(alpha))``; 1 / cos(alpha) at the
+    flat state, cos(alpha) at rho_M = pi).
+
+    Examples
+    --------
+    >>> import math
+    >>> round(float(sub_angle_slope(0.0, math.pi / 5)), 6), round(1 / math.cos(math.pi / 5), 6)
+    (1.236068, 1.236068)
+    """
+    h = np.asarray(rho_main, dtype=float) / 2
+    c = np.cos(alpha)
+    return c / (c * c * np.cos(h) ** 2 + np.sin(h) ** 2)
