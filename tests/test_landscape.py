@@ -54,7 +54,7 @@ def k_boundary_by_hand(n, L2=30.0, gap=11.5, cut=1.0, clearance=0.5, *, design=N
     lengths = np.array([p.covered_length_mm for p in springs_for(d).perforations.values()])
     assert len(lengths) == n and np.ptp(lengths) < 1e-9  # the same on every boundary crease
     assert lengths.max() <= L2 - clearance / math.sin(math.pi / n) + 1e-9  # never above the old upper bound
-    m = np.floor(lengths / (cut + gap))
+    m = np.floor(lengths / (cut + gap) + 1e-12)  # the rule's own guard: exactly m pitches may round below m
     return float(np.mean(0.76 * (lengths - m * cut)))  # dE_g = 1/2 sum k_i rest^2
 
 

@@ -38,7 +38,8 @@ def mean_w_eff(design, L2, n, cut, gap, clearance):
     the old bound L2 - clearance / sin(alpha)."""
     lengths = np.array([p.covered_length_mm for p in springs_for(design).perforations.values()])
     assert len(lengths) == n and lengths.max() <= L2 - clearance / math.sin(math.pi / n) + 1e-9
-    return float(np.mean(lengths - np.floor(lengths / (cut + gap)) * cut))
+    # floor with the rule's own 1e-12 guard: a covered length of exactly m pitches may round below it
+    return float(np.mean(lengths - np.floor(lengths / (cut + gap) + 1e-12) * cut))
 
 
 @settings(max_examples=40, deadline=None)
