@@ -6,7 +6,8 @@ import math
 
 from leaffab.commands import common
 
-HELP = "energy landscape along the uniform grasping path: stable states, peak, dE_g, dE_r, xi"
+HELP = ("energy landscape along the uniform grasping path: stable states, peak, dE_g, dE_r, xi, and the "
+        "lowest barrier over all rigid motions")
 
 
 def _angle(text: str) -> float:
@@ -25,7 +26,7 @@ def register(sub) -> None:
     p = sub.add_parser(
         "landscape",
         help=HELP,
-        description=HELP + " (docs/model.md §5). Prints a summary in mJ, or JSON with --json "
+        description=HELP + " (docs/model.md §4, §4a and §5). Prints a summary in mJ, or JSON with --json "
         "(energies in J, angles in deg).",
     )
     common.add_design_argument(p)
@@ -45,7 +46,22 @@ def register(sub) -> None:
     p.set_defaults(run=run)
 
 
-def _summary(design, ls) -> str:
+def _min_path_lines(mp, mJ) -> list[str]:
+    if mp is None:
+        return []
+    same = "lower than the uniform path's" if mp.lower_than_uniform else "the uniform path's"
+    lines = [f"  lowest path over all rigid motions: dE_g = {mJ(mp.barrier_J)}, peak at psi = "
+             f"{mp.peak_psi_deg:.4f} deg ({same}: {mJ(mp.uniform_barrier_J)})",
+             f"    every path passes the flat state, so none is below E_flat - E_open = {mJ(mp.flat_bound_J)}; "
+             + ("search converged" if mp.converged and mp.valid else f"search: {mp.reason}")]
+    for name, ok in (("open", mp.open_stable), ("closed", mp.closed_stable)):
+        if ok is False:
+            lines.append(f"    the uniform {name} minimum is not a minimum over all rigid states: "
+                         "the leaf would leave it for a non-uniform state")
+    return lines
+
+
+def _summary(design, ls, mp=None) -> str:
     def mJ(v: float) -> str:
         return f"{v * 1000:.4f} mJ"
 
@@ -64,6 +80,7 @@ def _summary(design, ls) -> str:
         lines.append(f"  dE_g = {mJ(ls.delta_E_g_J)} (to trigger the grasp)")
         lines.append(f"  dE_r = {mJ(ls.delta_E_r_J)} (to release it)")
         lines.append(f"  xi   = {ls.xi:.4f}")
+        lines += _min_path_lines(mp, mJ)
     else:
         lines.append("  no energy barrier: dE_g, dE_r and xi are undefined")
     return "\n".join(lines)
@@ -84,6 +101,10 @@ def run(args) -> int:
         raise LeaffabError(f"--points: need at least 11 samples of the path, got {points}")
     design = common.load(args)
     ls = landscape(design, rest_main_deg=args.rest_main, rest_boundary_deg=args.rest_boundary, points=points)
+    from leaffab.paths.search import min_energy_path
+
+    mp = min_energy_path(design, ls, rest_main_deg=args.rest_main, rest_boundary_deg=args.rest_boundary,
+                         all_starts=True)
     if args.plot or args.plot_path:
         from leaffab import atomic
         from leaffab.plots import landscape as pl
@@ -97,7 +118,9 @@ def run(args) -> int:
             outputs.append((args.plot_path, pl.render(fig, args.plot_path, "--plot-path")))
         atomic.write_many(outputs, protect=common.inputs(args, design))
     if args.json:
-        common.print_json(ls.as_json())
+        extra = mp.as_json() if mp is not None else {"min_path_barrier_J": None, "min_path_psi_deg": None,
+                                                     "min_path": None}
+        common.print_json({**ls.as_json(), **extra})
     else:
-        print(_summary(design, ls))
+        print(_summary(design, ls, mp))
     return 0

@@ -8,13 +8,25 @@ HELP = "predict the drop height at which the ball triggers the grasp (docs/model
 
 
 def register(sub) -> None:
-    p = sub.add_parser("predict", help=HELP, description=HELP + ". h* = dE_g / (m g); the interval "
-                       "propagates the calibration's standard errors (95 %%).")
+    p = sub.add_parser("predict", help=HELP, description=HELP + ". h* = dE_g / (m g) with dE_g the lower "
+                       "of the uniform path's barrier and the lowest over all rigid motions (docs/model.md "
+                       "§4a); the interval propagates the calibration's standard errors (95 %%).")
     common.add_design_argument(p)
     common.add_calibration_arguments(p)
     common.add_ball_mass_argument(p)
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(run=run)
+
+
+def _which(pred) -> str:
+    """Which path sets the barrier, with the other one beside it (docs/model.md §4a)."""
+    if pred.barrier_path == "min_path":
+        return (f"(lowest path over all rigid motions, peak at psi = {pred.min_path_psi_deg:.2f} deg; "
+                f"uniform path {pred.uniform_barrier_J * 1000:.3f} mJ)")
+    if pred.min_path_barrier_J is None:
+        return "(uniform path)"
+    return (f"(uniform path; the lowest over all rigid motions is {pred.min_path_barrier_J * 1000:.3f} mJ"
+            + ("" if pred.min_path_converged else ", search not converged") + ")")
 
 
 def summary(pred) -> str:
@@ -24,7 +36,7 @@ def summary(pred) -> str:
         f"{pred.design_name}: a {pred.ball_mass_g:g} g ball triggers the grasp from h* = {pred.threshold_height_m * 1000:.1f} mm",
         f"  95 % interval     {lo * 1000:.1f} .. {hi * 1000:.1f} mm"
         + ("" if cal is not None else " (no calibration: the design's own values, no uncertainty)"),
-        f"  dE_g (trigger)    {pred.delta_E_g_J * 1000:.3f} mJ",
+        f"  dE_g (trigger)    {pred.delta_E_g_J * 1000:.3f} mJ " + _which(pred),
         f"  dE_r (release)    {pred.delta_E_r_J * 1000:.3f} mJ",
         f"  xi                {pred.xi:+.4f}",
         f"  stable states     open psi = {pred.open_psi_deg:.3f} deg, closed psi = {pred.closed_psi_deg:.3f} deg",

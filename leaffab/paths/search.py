@@ -168,18 +168,20 @@ def uniform_states(n_cell: int, psi_rad) -> np.ndarray:
     out = np.empty(psi.shape + (2 * n_cell,))
     out[..., 0::2] = uniform.rho_main(psi, alpha)[..., None]
     out[..., 1::2] = uniform.rho_boundary(psi)[..., None]
-    return out
+    lo, hi = manifold.bounds_rad(n_cell)
+    return np.clip(out, lo, hi)  # the closed branch end rho_M = pi comes out an ulp above it
 
 
 def starts(n_cell: int, psi_end_rad: float, *, images: int = IMAGES, perturbations: int = PERTURBATIONS,
-           amplitude_rad: float = AMPLITUDE_RAD, seed: int = SEED) -> list[tuple[str, np.ndarray | None]]:
+           amplitude_rad: float = AMPLITUDE_RAD, seed: int = SEED, uniform_start: bool = True,
+           sequential: bool = True) -> list[tuple[str, np.ndarray | None]]:
     """Initial strings of one half, from the uniform state at ``psi_end_rad`` to the flat state,
     each ``(images + 1, 2n)`` and closed (projected): the uniform path; ``perturbations`` seeded
     smooth random perturbations of it (``sin(pi t) xi_1 + sin(2 pi t) xi_2`` with normal ``xi``
     of RMS ``amplitude_rad`` and half that); and ``sequential``: the cells' main creases reach the
     flat state one after another (cell k moves in the window [k, k + 2] / (n + 1) of the half),
     the other creases following by continuation; None in its place where the continuation finds
-    no closed state on the way."""
+    no closed state on the way. ``uniform_start`` and ``sequential`` leave those out when False."""
     n = n_cell
     alpha = math.pi / n
     lo, hi = manifold.bounds_rad(n)
@@ -198,7 +200,7 @@ def starts(n_cell: int, psi_end_rad: float, *, images: int = IMAGES, perturbatio
     held = np.zeros(2 * n, dtype=bool)
     held[0::2] = True
     seq = [end]
-    for ti in t[1:-1]:
+    for ti in t[1:-1] if sequential else ():
         u = np.clip((ti - np.arange(n) / (n + 1)) * (n + 1) / 2, 0.0, 1.0)
         x = seq[-1].copy()
         x[0::2] = end[0::2] * (1 - u)
@@ -211,11 +213,12 @@ def starts(n_cell: int, psi_end_rad: float, *, images: int = IMAGES, perturbatio
             break
         seq.append(y)
     else:
-        out.append(("sequential", np.array(seq + [base[-1]])))
-    if len(out) == perturbations + 1:
+        if sequential:
+            out.append(("sequential", np.array(seq + [base[-1]])))
+    if sequential and len(out) == perturbations + 1:
         out.append(("sequential", None))
     closed = []
-    for name, x in out:
+    for name, x in out[0 if uniform_start else 1:]:
         if x is not None:
             inner, _, _ = manifold.project(x[1:-1], alpha, lo, hi)
             x = np.concatenate([x[:1], inner, x[-1:]])
@@ -263,11 +266,36 @@ def stable(energy, x) -> bool | None:
     return bool(lam[0] >= -STABLE_RTOL * max(abs(lam).max(), 1e-300))
 
 
+def _relax_half(energy, named, half: str, phase: float, *, scale: float, max_iter: int):
+    """Relax one half's starts; their results (built ones first) and the ranked candidates."""
+    built = [(name, x) for name, x in named if x is not None]
+    results, ranked = [], []
+    if built:
+        run = relax(energy, np.array([x for _, x in built]), ftol=ACROSS_RTOL * scale,
+                    climb_ftol=CLIMB_RTOL * scale, max_iter=max_iter)
+        for i, (name, _) in enumerate(built):
+            valid, path = check_path(energy, run.images[i], phase)
+            r = StartResult(half, name, float(energy.energy_J(path).max()), bool(run.converged[i]), run.stop[i],
+                            valid, int(run.iterations[i]))
+            results.append(r)
+            # every valid path's peak is a barrier some rigid motion has: the lowest one counts,
+            # converged or not (converged first among equals)
+            ranked.append(((not r.valid, r.peak_energy_J, not r.converged), r, path))
+    results += [StartResult(half, name, math.nan, False, "no start", False, 0) for name, x in named if x is None]
+    return results, ranked
+
+
 def search(energy, *, open_psi_rad: float, closed_psi_rad: float, uniform_barrier_J: float,
            images: int = IMAGES, perturbations: int = PERTURBATIONS, amplitude_rad: float = AMPLITUDE_RAD,
-           max_iter: int = MAX_ITER) -> MinPath:
+           max_iter: int = MAX_ITER, all_starts: bool = False, stability: bool = True) -> MinPath:
     """The lowest path from the uniform open minimum (Euler angle ``open_psi_rad`` < 0) through the
     flat state to the uniform closed minimum (``closed_psi_rad`` > 0), module docstring.
+
+    Each half relaxes the uniform start first. When its peak is then the half's end (stop ``end``),
+    no path between the same ends can have a lower one, and unless ``all_starts`` the other starts
+    are not run; otherwise the seeded perturbations and the sequential start are relaxed too and the
+    lowest valid peak is kept. ``stability`` asks whether the uniform minima are minima over all
+    rigid states (:func:`stable`; None in the result when not asked).
 
     ``energy`` is a :class:`~leaffab.paths.energy.CreaseEnergy` (or anything with its interface);
     ``uniform_barrier_J`` is the uniform path's dE_g, reported beside the result.
@@ -277,23 +305,20 @@ def search(energy, *, open_psi_rad: float, closed_psi_rad: float, uniform_barrie
     e_flat = float(energy.energy_J(np.zeros(2 * n)))
     sample = uniform_states(n, np.linspace(open_psi_rad, closed_psi_rad, 41))
     scale = max(float(np.abs(energy.gradient_J(sample)).max()), 1e-300)
+    options = dict(images=images, perturbations=perturbations, amplitude_rad=amplitude_rad)
     results: list[StartResult] = []
     best = {}
+    settled = []
     for half, psi_end, phase, seed in (("open", open_psi_rad, -1.0, SEED), ("closed", closed_psi_rad, 1.0, SEED + 1000)):
-        named = starts(n, psi_end, images=images, perturbations=perturbations, amplitude_rad=amplitude_rad, seed=seed)
-        built = [(name, x) for name, x in named if x is not None]
-        run = relax(energy, np.array([x for _, x in built]), ftol=ACROSS_RTOL * scale,
-                    climb_ftol=CLIMB_RTOL * scale, max_iter=max_iter)
-        ranked = []
-        for i, (name, _) in enumerate(built):
-            valid, path = check_path(energy, run.images[i], phase)
-            r = StartResult(half, name, float(energy.energy_J(path).max()), bool(run.converged[i]), run.stop[i],
-                            valid, int(run.iterations[i]))
-            results.append(r)
-            # every valid path's peak is a barrier some rigid motion has: the lowest one counts,
-            # converged or not (converged first among equals)
-            ranked.append(((not r.valid, r.peak_energy_J, not r.converged, i), r, path))
-        results += [StartResult(half, name, math.nan, False, "no start", False, 0) for name, x in named if x is None]
+        first = starts(n, psi_end, seed=seed, **{**options, "perturbations": 0}, sequential=False)
+        res, ranked = _relax_half(energy, first, half, phase, scale=scale, max_iter=max_iter)
+        if all_starts or not (res[0].valid and res[0].stop == "end"):
+            more = starts(n, psi_end, seed=seed, **options, uniform_start=False)
+            res2, ranked2 = _relax_half(energy, more, half, phase, scale=scale, max_iter=max_iter)
+            res, ranked = res + res2, ranked + ranked2
+        else:
+            settled.append(half)
+        results += res
         _, r, path = min(ranked, key=lambda item: item[0])
         best[half] = (r, path if half == "open" else path[::-1])
     (r_open, p_open), (r_closed, p_closed) = best["open"], best["closed"]
@@ -321,10 +346,12 @@ def search(energy, *, open_psi_rad: float, closed_psi_rad: float, uniform_barrie
         path_psi_deg=psi,
         converged=not bad,
         valid=r_open.valid and r_closed.valid,
-        reason="; ".join(reasons) if reasons else "converged",
+        reason="; ".join(reasons) if reasons else "converged" + (
+            f"; the uniform path's peak on the {' and the '.join(settled)} half is its end, the least any "
+            "path can have, so no other start was needed there" if settled else ""),
         starts=tuple(results),
-        open_stable=stable(energy, uniform_states(n, open_psi_rad)),
-        closed_stable=stable(energy, uniform_states(n, closed_psi_rad)),
+        open_stable=stable(energy, uniform_states(n, open_psi_rad)) if stability else None,
+        closed_stable=stable(energy, uniform_states(n, closed_psi_rad)) if stability else None,
     )
 
 

@@ -1,9 +1,10 @@
 """The drop height that triggers the grasp (docs/model.md §6).
 
 The ball reaches the plate level exactly when the leaf passes the flat state, so its energy at
-the barrier is ``E_ball = m g h`` and the threshold is ``h* = dE_g / (m g)``. The 95 % interval
-propagates the calibration's standard errors (stiffness per width and rest angle, taken as
-independent) linearly through dE_g.
+the barrier is ``E_ball = m g h`` and the threshold is ``h* = dE_g / (m g)``, with dE_g the lower of
+the uniform path's barrier and the lowest barrier over all rigid motions (docs/model.md §4a,
+:mod:`leaffab.paths`). The 95 % interval propagates the calibration's standard errors (stiffness per
+width and rest angle, taken as independent) linearly through dE_g.
 """
 
 from __future__ import annotations
@@ -34,9 +35,19 @@ class Prediction:
     ball_mass_g: float
     calibration: CalibrationValues | None
     design_name: str
+    uniform_barrier_J: float | None = None
+    min_path_barrier_J: float | None = None
+    min_path_psi_deg: float | None = None
+    barrier_path: str = "uniform"
+    min_path_converged: bool | None = None
 
     def to_json_dict(self) -> dict:
-        """The object ``leaffab predict --json`` prints (keys fixed by the README's CLI reference)."""
+        """The object ``leaffab predict --json`` prints (keys fixed by the README's CLI reference).
+
+        ``delta_E_g_J`` is the barrier h* rests on: the lower of ``uniform_barrier_J`` (the uniform
+        path's) and ``min_path_barrier_J`` (the lowest over all rigid motions); ``barrier_path``
+        says which (``uniform`` or ``min_path``).
+        """
         return {
             "threshold_height_m": self.threshold_height_m,
             "threshold_height_interval_m": list(self.threshold_height_interval_m),
@@ -49,6 +60,11 @@ class Prediction:
             "ball_mass_g": self.ball_mass_g,
             "calibration": None if self.calibration is None else self.calibration.to_json_dict(),
             "design": self.design_name,
+            "uniform_barrier_J": self.uniform_barrier_J,
+            "min_path_barrier_J": self.min_path_barrier_J,
+            "min_path_psi_deg": self.min_path_psi_deg,
+            "barrier_path": self.barrier_path,
+            "min_path_converged": self.min_path_converged,
         }
 
 
@@ -78,6 +94,33 @@ def delta_E_g_J(design: Design) -> float:
     return float(bistable_landscape(design).delta_E_g_J)
 
 
+def trigger_barrier(design: Design, ls):
+    """The barrier to trigger ``design``'s grasp: ``(barrier_J, which, min_path)`` with ``which``
+    ``"uniform"`` (the uniform landscape ``ls``'s dE_g) or ``"min_path"`` where the lowest path over
+    all rigid motions (:func:`leaffab.paths.search.min_energy_path`) is a valid path with a lower
+    peak (docs/model.md §4a)."""
+    from leaffab.paths.search import min_energy_path
+
+    mp = min_energy_path(design, ls, stability=False)
+    if mp is not None and mp.valid and mp.lower_than_uniform:
+        return mp.barrier_J, "min_path", mp
+    return float(ls.delta_E_g_J), "uniform", mp
+
+
+def _fixed_state_barrier_J(design: Design, mp) -> float:
+    """E(peak) - E(open minimum) of design's springs at the min path's own peak and open states.
+
+    Both are critical points of E on the closed states (a saddle or the flat state's kink, and a
+    minimum), so to first order a change of the springs moves the barrier by the change of this
+    difference at fixed states (envelope theorem): what the interval of a min-path threshold needs.
+    """
+    from leaffab.energy.springs import springs_for
+    from leaffab.paths.energy import CreaseEnergy
+
+    e = CreaseEnergy(springs_for(design), design.pattern.n_cell)
+    return float(e.energy_J(mp.peak_rho_o_rad) - e.energy_J(mp.path_rho_o_rad[0]))
+
+
 def threshold_height_m(delta_e_g_J: float, ball_mass_g: float) -> float:
     """``h* = dE_g / (m g)`` in m, for dE_g in J and the ball mass in g.
 
@@ -102,14 +145,17 @@ def predict(design: Design, calibration: CalibrationValues | None = None, *,
 
     With a calibration, the PET creases take its stiffness per width and rest angle (signed by
     the crease's assignment); without one, the design's own crease values are used and the
-    interval collapses to the point (no uncertainty is known).
+    interval collapses to the point (no uncertainty is known). The barrier is the lower of the
+    uniform one and the lowest over all rigid motions (:func:`trigger_barrier`); the search adds
+    about 0.1 s (benchmarks/bench_min_path.py).
     """
     mass = design.ball.mass_g if ball_mass_g is None else float(ball_mass_g)
     if not (math.isfinite(mass) and mass > 0):
         raise LeaffabError(f"--ball-mass: must be a finite mass > 0 g, got {mass:g}")
     used = design if calibration is None else apply_calibration(design, calibration)
     ls = bistable_landscape(used)
-    h = threshold_height_m(ls.delta_E_g_J, mass)
+    barrier, which, mp = trigger_barrier(used, ls)
+    h = threshold_height_m(barrier, mass)
     interval = (h, h)
     if calibration is not None:
         var = 0.0
@@ -120,15 +166,18 @@ def predict(design: Design, calibration: CalibrationValues | None = None, *,
             if err <= 0:
                 continue
             step = max(abs(value) * 1e-4, 1e-6)
-            hi = delta_E_g_J(apply_calibration(design, calibration, **{name: value + step}))
-            lo = delta_E_g_J(apply_calibration(design, calibration, **{name: value - step}))
+            varied = [apply_calibration(design, calibration, **{name: value + sign * step}) for sign in (1, -1)]
+            if which == "uniform":
+                hi, lo = (delta_E_g_J(v) for v in varied)
+            else:
+                hi, lo = (_fixed_state_barrier_J(v, mp) for v in varied)
             var += ((hi - lo) / (2 * step) * err) ** 2
         half = Z95 * threshold_height_m(math.sqrt(var), mass)
         interval = (h - half, h + half)
     return Prediction(
         threshold_height_m=h,
         threshold_height_interval_m=interval,
-        delta_E_g_J=float(ls.delta_E_g_J),
+        delta_E_g_J=float(barrier),
         delta_E_r_J=float(ls.delta_E_r_J),
         xi=float(ls.xi),
         open_psi_deg=ls.open_min.psi_deg,
@@ -137,4 +186,9 @@ def predict(design: Design, calibration: CalibrationValues | None = None, *,
         ball_mass_g=mass,
         calibration=calibration,
         design_name=design.name,
+        uniform_barrier_J=float(ls.delta_E_g_J),
+        min_path_barrier_J=None if mp is None else mp.barrier_J,
+        min_path_psi_deg=None if mp is None else mp.peak_psi_deg,
+        barrier_path=which,
+        min_path_converged=None if mp is None else mp.converged,
     )

@@ -52,6 +52,15 @@ def _mJ(e_J: float | None) -> str:
     return "—" if e_J is None else f"{e_J * 1000:.3f} mJ"
 
 
+def _barrier_source(pred) -> str:
+    """Which path sets the trigger barrier, with the other beside it (docs/model.md §4a)."""
+    if pred.barrier_path == "min_path":
+        return f"lowest path over all rigid motions; uniform path {_mJ(pred.uniform_barrier_J)}"
+    if pred.min_path_barrier_J is None:
+        return "uniform path"
+    return f"uniform path; lowest over all rigid motions {_mJ(pred.min_path_barrier_J)}"
+
+
 def _headline(pred, drops, calibration, not_bistable) -> tuple[str, dict | None]:
     from leaffab.prediction.drops import agreement
 
@@ -62,8 +71,8 @@ def _headline(pred, drops, calibration, not_bistable) -> tuple[str, dict | None]
             f"<strong>h* = {_mm(pred.threshold_height_m)}</strong> triggers the grasp "
             f"(95 % interval {_mm(lo)} to {_mm(hi)}"
             + ("" if calibration is not None else "; no calibration uncertainty: the design's own values")
-            + f"). Barrier to trigger dE_g = {_mJ(pred.delta_E_g_J)}, to release dE_r = {_mJ(pred.delta_E_r_J)}, "
-            f"xi = {pred.xi:+.3f}.")
+            + f"). Barrier to trigger dE_g = {_mJ(pred.delta_E_g_J)} ({_barrier_source(pred)}), to release "
+            f"dE_r = {_mJ(pred.delta_E_r_J)}, xi = {pred.xi:+.3f}.")
     if not drops:
         return text, None
     agree, total = agreement(drops, pred.threshold_height_m)
@@ -175,7 +184,7 @@ def _calibration_section(calibration, calibration_result) -> tuple[H.Section, di
     return H.Section("calibration", "Crease calibration", body), None
 
 
-def _landscape_section(design, used) -> tuple[H.Section, dict]:
+def _landscape_section(design, used, pred=None) -> tuple[H.Section, dict]:
     from leaffab.energy.landscape import landscape
     from leaffab.plots.landscape import landscape_figure
     from leaffab.plots.output import figure_bytes
@@ -189,7 +198,18 @@ def _landscape_section(design, used) -> tuple[H.Section, dict]:
     body += H.table(["state", "psi", "energy", "at branch end"], states)
     body += H.table(["quantity", "value"], [["dE_g (trigger)", _mJ(ls.delta_E_g_J)], ["dE_r (release)", _mJ(ls.delta_E_r_J)],
                                             ["xi", "—" if ls.xi is None else f"{ls.xi:+.4f}"], ["stable states", ls.stable_states]])
-    return H.Section("landscape", "Energy landscape", body), {k: v for k, v in ls.as_json().items() if k != "path"}
+    data = {k: v for k, v in ls.as_json().items() if k != "path"}
+    if pred is not None and pred.min_path_barrier_J is not None:
+        body += H.table(["barrier to trigger", "value"], [
+            ["uniform path (dE_g above)", _mJ(pred.uniform_barrier_J)],
+            ["lowest over all rigid motions", f"{_mJ(pred.min_path_barrier_J)}, peak at psi = {pred.min_path_psi_deg:.3f} deg"
+             + ("" if pred.min_path_converged else " (search not converged)")],
+            ["used for h*", "the lowest path" if pred.barrier_path == "min_path" else "the uniform path"]])
+        body += ("<p>The open and closed states are points of a (2n - 3)-dimensional space of rigid motions; a "
+                 "climbing-image string searches it for the path with the lowest peak. Every path between the phases "
+                 "passes the flat state, so no barrier is below E_flat - E_open (docs/model.md §4a).</p>")
+        data.update(min_path_barrier_J=pred.min_path_barrier_J, min_path_psi_deg=pred.min_path_psi_deg)
+    return H.Section("landscape", "Energy landscape", body), data
 
 
 def _threshold_section(design, pred, calibration, drops, progress, window=None) -> tuple[H.Section, dict | None]:
@@ -352,7 +372,7 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
     section, data["calibration"] = _calibration_section(calibration, calibration_result)
     sections.append(section)
     progress("report: energy landscape")
-    section, data["landscape"] = _landscape_section(design, used)
+    section, data["landscape"] = _landscape_section(design, used, pred)
     sections.append(section)
     if pred is not None:
         section, egap = _threshold_section(design, pred, calibration, drops, progress, window)
