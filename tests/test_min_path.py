@@ -378,6 +378,23 @@ def test_min_path_barrier_equals_the_uniform_one_for_identical_kappa_over_n_3_to
     assert mp.barrier_J <= ls.delta_E_g_J * (1 + 1e-6) + 1e-15
 
 
+@settings(max_examples=12, deadline=None)
+@given(n=st.integers(3, 8), k=st.tuples(*[st.sampled_from([0.0, 0.01, 0.3, 1.0, 30.0])] * 3), rm=st.floats(0, 180),
+       rb=st.floats(-180, 0), rs=st.one_of(st.none(), st.floats(0, 180)))
+def test_min_path_barrier_lies_between_the_flat_bound_and_the_uniform_one_for_per_type_stiffness(n, k, rm, rb, rs):
+    if not any(k):
+        return
+    design = theory_like(n, k=k, rest=(rm, rb), rest_sub=rs)
+    ls = landscape(design, points=801)
+    if not ls.bistable:
+        return
+    mp = min_energy_path(design, ls)
+    assert mp.valid
+    assert mp.flat_bound_J * (1 - 1e-12) - 1e-15 <= mp.barrier_J <= ls.delta_E_g_J * (1 + 1e-6) + 1e-15
+    if ls.peak.psi_rad == 0.0:
+        assert mp.barrier_J == pytest.approx(ls.delta_E_g_J, rel=1e-6, abs=1e-15)
+
+
 @settings(max_examples=8, deadline=None)
 @given(n=st.integers(3, 8), rest=st.floats(10, 150))
 def test_min_path_of_boundary_only_pet_is_half_n_kB_rest_squared_over_n_3_to_8(n, rest):
@@ -388,6 +405,31 @@ def test_min_path_of_boundary_only_pet_is_half_n_kB_rest_squared_over_n_3_to_8(n
     expected = 0.5 * float(np.sum(k_B)) * math.radians(rest) ** 2 / 1000
     assert mp.barrier_J == pytest.approx(expected, rel=1e-9)
     assert mp.valid and mp.converged and mp.peak_psi_deg == 0.0
+
+
+def test_the_uniform_peak_scan_finds_no_peak_off_the_flat_state_and_reads_barriers_right():
+    """docs/uniform_peak_scan.py, the evidence that no crease design has a lower path (docs/model.md
+    §4a), at a reduced size; its barrier reading agrees with the landscape's on the springs' energy."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "docs" / "uniform_peak_scan.py"
+    spec = importlib.util.spec_from_file_location("uniform_peak_scan", path)
+    scan = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(scan)
+    total, bistable, off = scan.family_random(count=600, seed=7)
+    assert total > 400 and bistable > 0.9 * total and off == 0
+    assert scan.family_identical_kappa(5, step_deg=15.0)[2] == 0
+    from leaffab.kinematics.uniform import sample_uniform_path
+
+    for rest in ((120.0, -30.0), (60.0, -120.0)):
+        design = theory_like(5, rest=rest)
+        s = springs_for(design)
+        p = sample_uniform_path(math.pi / 5, points=scan.POINTS)
+        E = s.energy_J(crease_angles(s, np.repeat(p.rho_main_rad[:, None], 5, 1),
+                                     np.repeat(p.rho_boundary_rad[:, None], 5, 1), math.pi / 5))
+        b, o, dE = scan.off_flat(E[None], p.i_flat, barrier=True)
+        assert b[0] and not o[0] and dE[0] == pytest.approx(landscape(design).delta_E_g_J, rel=1e-4)
 
 
 def test_search_is_deterministic():
@@ -534,7 +576,7 @@ def test_the_search_says_when_it_did_not_converge(wall_case):
 def test_landscape_json_adds_the_min_path_keys_and_keeps_the_others(run_cli):
     import json
 
-    code, out, _ = run_cli("landscape", template_path("paper-prototype"), "--json", "--points", "401")
+    code, out, _ = run_cli("landscape", template_path("paper-prototype"), "--json", "--points", "401", "--all-starts")
     d = json.loads(out)
     assert code == 0
     for key in ("open_min", "closed_min", "peak", "delta_E_g_J", "delta_E_r_J", "xi", "stable_states", "minima", "path"):
@@ -545,6 +587,12 @@ def test_landscape_json_adds_the_min_path_keys_and_keeps_the_others(run_cli):
     assert mp["converged"] and mp["valid"] and mp["uniform_barrier_J"] == d["delta_E_g_J"]
     assert mp["flat_bound_J"] == pytest.approx(d["delta_E_g_J"], rel=1e-9) and not mp["lower_than_uniform"]
     assert len(mp["starts"]) >= 9 and mp["open_min_stable"] is True
+    # without --all-starts each half stops at the uniform path, whose peak is already its end
+    code, out, _ = run_cli("landscape", template_path("paper-prototype"), "--json", "--points", "401")
+    quick = json.loads(out)
+    assert quick["min_path_barrier_J"] == d["min_path_barrier_J"]
+    assert [s["start"] for s in quick["min_path"]["starts"]] == ["uniform", "uniform"]
+    assert "no other start was needed" in quick["min_path"]["reason"]
 
 
 def test_landscape_json_min_path_is_null_when_monostable(run_cli):

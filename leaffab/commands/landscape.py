@@ -39,6 +39,9 @@ def register(sub) -> None:
                    "to 1e-6 of the sample spacing")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object (energies in J, angles in deg) instead of the summary")
+    p.add_argument("--all-starts", action="store_true",
+                   help="relax every start of the min-path search (seeded perturbations and the sequential "
+                   "one too), even where the uniform path already has the least peak a path can have")
     p.add_argument("--plot", metavar="FILE", help="write E(psi) with minima, peak and gaps (E in mJ, "
                    "psi in deg) as .svg or .png")
     p.add_argument("--plot-path", metavar="FILE", help="write the folding path in (rho_M, rho_B, psi) "
@@ -104,7 +107,7 @@ def run(args) -> int:
     from leaffab.paths.search import min_energy_path
 
     mp = min_energy_path(design, ls, rest_main_deg=args.rest_main, rest_boundary_deg=args.rest_boundary,
-                         all_starts=True)
+                         all_starts=args.all_starts)
     if args.plot or args.plot_path:
         from leaffab import atomic
         from leaffab.plots import landscape as pl

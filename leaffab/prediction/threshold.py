@@ -147,7 +147,7 @@ def predict(design: Design, calibration: CalibrationValues | None = None, *,
     the crease's assignment); without one, the design's own crease values are used and the
     interval collapses to the point (no uncertainty is known). The barrier is the lower of the
     uniform one and the lowest over all rigid motions (:func:`trigger_barrier`); the search adds
-    about 0.1 s (benchmarks/bench_min_path.py).
+    about 10 ms of CPU for n <= 8 (benchmarks/bench_min_path.py).
     """
     mass = design.ball.mass_g if ball_mass_g is None else float(ball_mass_g)
     if not (math.isfinite(mass) and mass > 0):
