@@ -57,6 +57,10 @@ def test_report_states_the_threshold_and_interval_of_predict(report, run_cli):
     for section in ("Crease pattern", "Laser-cut layers", "Crease calibration", "Energy landscape", "Drop threshold",
                     "PET gap tuning", "Assembly", "Versions and inputs"):
         assert f">{section}</h2>" in html
+    # both barriers, and which one h* rests on (docs/model.md §4a)
+    assert side["landscape"]["min_path_barrier_J"] == pytest.approx(pred["min_path_barrier_J"], rel=1e-12)
+    assert f"lowest over all rigid motions {pred['min_path_barrier_J'] * 1000:.3f} mJ" in html
+    assert "lowest over all rigid motions</td>" in html and "the uniform path</td>" in html
 
 
 @needs_chromium
