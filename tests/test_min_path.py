@@ -432,6 +432,27 @@ def test_the_uniform_peak_scan_finds_no_peak_off_the_flat_state_and_reads_barrie
         assert b[0] and not o[0] and dE[0] == pytest.approx(landscape(design).delta_E_g_J, rel=1e-4)
 
 
+def test_a_uniform_minimum_that_buckles_is_flagged_and_a_lower_neighbour_exists():
+    """n = 7 with stiff sub and soft boundary creases: the uniform open minimum is a saddle over all
+    rigid states; next to it, along the tangent Hessian's negative direction, closed states (by the
+    kinematics' closure product) have a lower energy than it."""
+    from leaffab.paths.climbing_string import tangent_basis, tangent_hessian
+
+    design = theory_like(7, k=(0.0, 0.352, 0.072), rest=(8.0, -171.0))
+    ls = landscape(design)
+    mp = min_energy_path(design, ls)
+    assert mp.open_stable is False and mp.closed_stable is True
+    e = energy_of(design)
+    x = uniform_states(7, ls.open_min.psi_rad)
+    T = tangent_basis(x, math.pi / 7)
+    lam, V = np.linalg.eigh(tangent_hessian(e, x, T, h=1e-4))
+    lo, hi = manifold.bounds_rad(7)
+    for t in (0.02, 0.05):
+        y, _, ok = manifold.project(x + t * (T @ V[:, 0]), math.pi / 7, lo, hi)
+        assert ok and closure.closure_residual(y, math.pi / 7) < 1e-12
+        assert energy_from_folded_panels(design, y) < energy_from_folded_panels(design, x)
+
+
 def test_search_is_deterministic():
     design = load_design(template_path("theory-identical-kappa"))
     ls = landscape(design)
