@@ -647,7 +647,7 @@ def test_predict_reports_both_barriers_and_which_sets_h_star(run_cli):
 
 
 def test_predict_takes_the_lower_min_path_barrier_for_h_star(monkeypatch):
-    """Where the search finds a lower valid path, h* and the interval follow it (the search is
+    """Where the search finds a lower valid path, h* and its interval follow it (the search is
     replaced here by its own result with the barrier lowered by 10 %: no crease design has one)."""
     import dataclasses
 
@@ -668,9 +668,9 @@ def test_predict_takes_the_lower_min_path_barrier_for_h_star(monkeypatch):
     assert pred.barrier_path == "min_path"
     assert pred.delta_E_g_J == pytest.approx(0.9 * pred.uniform_barrier_J, rel=1e-12)
     assert pred.threshold_height_m == pytest.approx(pred.delta_E_g_J / (0.0223 * 9.80665), rel=1e-12)
-    # the interval: the same derivative as the uniform one, since the peak is the flat state
+    # the interval follows the lowered barrier of the perturbed calibrations too: 0.9 times as wide
     monkeypatch.setattr(search_module, "min_energy_path", real)
     ref = threshold.predict(design, cal)
     lo, hi = pred.threshold_height_interval_m
     rlo, rhi = ref.threshold_height_interval_m
-    assert (hi - lo) == pytest.approx(rhi - rlo, rel=1e-4)
+    assert (hi - lo) == pytest.approx(0.9 * (rhi - rlo), rel=1e-6)

@@ -1,10 +1,9 @@
 """The drop height that triggers the grasp (docs/model.md §6).
 
 The ball reaches the plate level exactly when the leaf passes the flat state, so its energy at
-the barrier is ``E_ball = m g h`` and the threshold is ``h* = dE_g / (m g)``, with dE_g the lower of
-the uniform path's barrier and the lowest barrier over all rigid motions (docs/model.md §4a,
-:mod:`leaffab.paths`). The 95 % interval propagates the calibration's standard errors (stiffness per
-width and rest angle, taken as independent) linearly through dE_g.
+the barrier is ``E_ball = m g h`` and the threshold is ``h* = dE_g / (m g)``. The 95 % interval
+propagates the calibration's standard errors (stiffness per width and rest angle, taken as
+independent) linearly through dE_g.
 """
 
 from __future__ import annotations
@@ -90,8 +89,9 @@ def bistable_landscape(design: Design, *, points: int | None = None):
 
 
 def delta_E_g_J(design: Design) -> float:
-    """Energy to trigger the grasp, dE_g (J), from the landscape."""
-    return float(bistable_landscape(design).delta_E_g_J)
+    """Energy to trigger the grasp, dE_g (J): the lower of the uniform landscape's barrier and the
+    lowest over all rigid motions (:func:`trigger_barrier`, docs/model.md §4a)."""
+    return float(trigger_barrier(design, bistable_landscape(design))[0])
 
 
 def trigger_barrier(design: Design, ls):
@@ -105,20 +105,6 @@ def trigger_barrier(design: Design, ls):
     if mp is not None and mp.valid and mp.lower_than_uniform:
         return mp.barrier_J, "min_path", mp
     return float(ls.delta_E_g_J), "uniform", mp
-
-
-def _fixed_state_barrier_J(design: Design, mp) -> float:
-    """E(peak) - E(open minimum) of design's springs at the min path's own peak and open states.
-
-    Both are critical points of E on the closed states (a saddle or the flat state's kink, and a
-    minimum), so to first order a change of the springs moves the barrier by the change of this
-    difference at fixed states (envelope theorem): what the interval of a min-path threshold needs.
-    """
-    from leaffab.energy.springs import springs_for
-    from leaffab.paths.energy import CreaseEnergy
-
-    e = CreaseEnergy(springs_for(design), design.pattern.n_cell)
-    return float(e.energy_J(mp.peak_rho_o_rad) - e.energy_J(mp.path_rho_o_rad[0]))
 
 
 def threshold_height_m(delta_e_g_J: float, ball_mass_g: float) -> float:
@@ -145,9 +131,9 @@ def predict(design: Design, calibration: CalibrationValues | None = None, *,
 
     With a calibration, the PET creases take its stiffness per width and rest angle (signed by
     the crease's assignment); without one, the design's own crease values are used and the
-    interval collapses to the point (no uncertainty is known). The barrier is the lower of the
-    uniform one and the lowest over all rigid motions (:func:`trigger_barrier`); the search adds
-    about 10 ms of CPU for n <= 8 (benchmarks/bench_min_path.py).
+    interval collapses to the point (no uncertainty is known). dE_g is the lower of the uniform
+    path's barrier and the lowest over all rigid motions (:func:`trigger_barrier`, docs/model.md
+    §4a); the search adds about 10 ms of CPU per dE_g for n <= 8 (benchmarks/bench_min_path.py).
     """
     mass = design.ball.mass_g if ball_mass_g is None else float(ball_mass_g)
     if not (math.isfinite(mass) and mass > 0):
@@ -166,11 +152,8 @@ def predict(design: Design, calibration: CalibrationValues | None = None, *,
             if err <= 0:
                 continue
             step = max(abs(value) * 1e-4, 1e-6)
-            varied = [apply_calibration(design, calibration, **{name: value + sign * step}) for sign in (1, -1)]
-            if which == "uniform":
-                hi, lo = (delta_E_g_J(v) for v in varied)
-            else:
-                hi, lo = (_fixed_state_barrier_J(v, mp) for v in varied)
+            hi = delta_E_g_J(apply_calibration(design, calibration, **{name: value + step}))
+            lo = delta_E_g_J(apply_calibration(design, calibration, **{name: value - step}))
             var += ((hi - lo) / (2 * step) * err) ** 2
         half = Z95 * threshold_height_m(math.sqrt(var), mass)
         interval = (h - half, h + half)
