@@ -37,9 +37,19 @@ class Prediction:
     design_name: str
     as_built: dict | None = None
     notes: tuple[str, ...] = ()
+    uniform_barrier_J: float | None = None
+    min_path_barrier_J: float | None = None
+    min_path_psi_deg: float | None = None
+    barrier_path: str = "uniform"
+    min_path_converged: bool | None = None
 
     def to_json_dict(self) -> dict:
-        """The object ``leaffab predict --json`` prints (keys fixed by the README's CLI reference)."""
+        """The object ``leaffab predict --json`` prints (keys fixed by the README's CLI reference).
+
+        ``delta_E_g_J`` is the barrier h* rests on: the lower of ``uniform_barrier_J`` (the uniform
+        path's) and ``min_path_barrier_J`` (the lowest over all rigid motions); ``barrier_path``
+        says which (``uniform`` or ``min_path``).
+        """
         return {
             "threshold_height_m": self.threshold_height_m,
             "threshold_height_interval_m": list(self.threshold_height_interval_m),
@@ -54,6 +64,11 @@ class Prediction:
             "design": self.design_name,
             "as_built": self.as_built,
             "notes": list(self.notes),
+            "uniform_barrier_J": self.uniform_barrier_J,
+            "min_path_barrier_J": self.min_path_barrier_J,
+            "min_path_psi_deg": self.min_path_psi_deg,
+            "barrier_path": self.barrier_path,
+            "min_path_converged": self.min_path_converged,
         }
 
 
@@ -81,9 +96,27 @@ def bistable_landscape(design: Design, *, points: int | None = None, as_built=No
 
 
 def delta_E_g_J(design: Design, *, as_built=None) -> float:
-    """Energy to trigger the grasp, dE_g (J), from the landscape (on ``as_built``, as
-    :func:`bistable_landscape`)."""
-    return float(bistable_landscape(design, as_built=as_built).delta_E_g_J)
+    """Energy to trigger the grasp, dE_g (J): the lower of the uniform landscape's barrier and the
+    lowest over all rigid motions (:func:`trigger_barrier`, docs/model.md §4a), both on the laminate
+    as cut (``as_built``, as :func:`bistable_landscape`)."""
+    from leaffab.asbuilt import solve
+
+    ab = solve(design) if as_built is None else as_built
+    return float(trigger_barrier(design, bistable_landscape(design, as_built=ab), as_built=ab)[0])
+
+
+def trigger_barrier(design: Design, ls, *, as_built):
+    """The barrier to trigger ``design``'s grasp: ``(barrier_J, which, min_path)`` with ``which``
+    ``"uniform"`` (the uniform landscape ``ls``'s dE_g) or ``"min_path"`` where the lowest path over
+    all rigid motions (:func:`leaffab.paths.search.min_energy_path`) is a valid path with a lower
+    peak (docs/model.md §4a). Both paths use the springs of ``design`` on the laminate as cut
+    (``as_built``, docs/model.md §8), the springs ``ls`` was made with."""
+    from leaffab.paths.search import min_energy_path
+
+    mp = min_energy_path(design, ls, springs=as_built.springs_of(design), stability=False)
+    if mp is not None and mp.valid and mp.lower_than_uniform:
+        return mp.barrier_J, "min_path", mp
+    return float(ls.delta_E_g_J), "uniform", mp
 
 
 def threshold_height_m(delta_e_g_J: float, ball_mass_g: float) -> float:
@@ -145,6 +178,9 @@ def predict(design: Design, calibration: CalibrationValues | None = None, *,
     :func:`leaffab.asbuilt.solve` of ``design``); without one, the design's own crease values are
     used and the interval collapses to the point (no uncertainty is known). The as-built model's
     notes (a design leaffab cannot cut, a fixed point that did not converge) travel with the result.
+    dE_g is the lower of the uniform path's barrier and the lowest over all rigid motions
+    (:func:`trigger_barrier`, docs/model.md §4a); the search adds about 10 ms of CPU per dE_g for
+    n <= 8 (benchmarks/bench_min_path.py).
     """
     from leaffab.asbuilt import solve
 
@@ -154,7 +190,8 @@ def predict(design: Design, calibration: CalibrationValues | None = None, *,
     ab = solve(design) if as_built is None else as_built
     used = design if calibration is None else apply_calibration(design, calibration)
     ls = bistable_landscape(used, as_built=ab)
-    h = threshold_height_m(ls.delta_E_g_J, mass)
+    barrier, which, mp = trigger_barrier(used, ls, as_built=ab)
+    h = threshold_height_m(barrier, mass)
     interval = (h, h)
     if calibration is not None:
         half = threshold_height_m(_half_width_J(design, calibration, as_built=ab), mass)
@@ -162,7 +199,7 @@ def predict(design: Design, calibration: CalibrationValues | None = None, *,
     return Prediction(
         threshold_height_m=h,
         threshold_height_interval_m=interval,
-        delta_E_g_J=float(ls.delta_E_g_J),
+        delta_E_g_J=float(barrier),
         delta_E_r_J=float(ls.delta_E_r_J),
         xi=float(ls.xi),
         open_psi_deg=ls.open_min.psi_deg,
@@ -173,4 +210,9 @@ def predict(design: Design, calibration: CalibrationValues | None = None, *,
         design_name=design.name,
         as_built=ab.as_json(),
         notes=ab.notes,
+        uniform_barrier_J=float(ls.delta_E_g_J),
+        min_path_barrier_J=None if mp is None else mp.barrier_J,
+        min_path_psi_deg=None if mp is None else mp.peak_psi_deg,
+        barrier_path=which,
+        min_path_converged=None if mp is None else mp.converged,
     )

@@ -52,6 +52,15 @@ def _mJ(e_J: float | None) -> str:
     return "—" if e_J is None else f"{e_J * 1000:.3f} mJ"
 
 
+def _barrier_source(pred) -> str:
+    """Which path sets the trigger barrier, with the other beside it (docs/model.md §4a)."""
+    if pred.barrier_path == "min_path":
+        return f"lowest path over all rigid motions; uniform path {_mJ(pred.uniform_barrier_J)}"
+    if pred.min_path_barrier_J is None:
+        return "uniform path"
+    return f"uniform path; lowest over all rigid motions {_mJ(pred.min_path_barrier_J)}"
+
+
 def _headline(pred, drops, calibration, not_bistable, window=None, synthetic=False) -> tuple[str, dict | None]:
     """The report's one sentence: the drop-height range to use (docs/model.md §9) with h* beside it."""
     from leaffab.prediction.drops import agreement
@@ -70,15 +79,15 @@ def _headline(pred, drops, calibration, not_bistable, window=None, synthetic=Fal
                    f" and <strong>is held up to at least {_mm(window['escape_search_limit_m'])}</strong> (no drop up "
                    "to the search limit escapes)")
                 + f" (drop model, docs/model.md §9). The quasi-static bound is h* = {_mm(pred.threshold_height_m)} "
-                f"(95 % interval {_mm(lo)} to {_mm(hi)}): the energy barrier alone, dE_g = {_mJ(pred.delta_E_g_J)}; "
-                f"dE_r = {_mJ(pred.delta_E_r_J)}, xi = {pred.xi:+.3f}." + flag)
+                f"(95 % interval {_mm(lo)} to {_mm(hi)}): the energy barrier alone, dE_g = {_mJ(pred.delta_E_g_J)} "
+                f"({_barrier_source(pred)}); dE_r = {_mJ(pred.delta_E_r_J)}, xi = {pred.xi:+.3f}." + flag)
     else:
         text = (f"A <strong>{pred.ball_mass_g:g} g</strong> ball dropped from at least "
                 f"<strong>h* = {_mm(pred.threshold_height_m)}</strong> triggers the grasp "
                 f"(95 % interval {_mm(lo)} to {_mm(hi)}"
                 + ("" if calibration is not None else "; no calibration uncertainty: the design's own values")
-                + f"). Barrier to trigger dE_g = {_mJ(pred.delta_E_g_J)}, to release dE_r = {_mJ(pred.delta_E_r_J)}, "
-                f"xi = {pred.xi:+.3f}." + flag)
+                + f"). Barrier to trigger dE_g = {_mJ(pred.delta_E_g_J)} ({_barrier_source(pred)}), to release "
+                f"dE_r = {_mJ(pred.delta_E_r_J)}, xi = {pred.xi:+.3f}." + flag)
     if not drops:
         return text, None
     agree, total = agreement(drops, pred.threshold_height_m)
@@ -191,7 +200,7 @@ def _calibration_section(calibration, calibration_result, figure_svg: bytes | No
     return H.Section("calibration", "Crease calibration", body), None
 
 
-def _landscape_section(design, used, ab) -> tuple[H.Section, dict]:
+def _landscape_section(design, used, ab, pred=None) -> tuple[H.Section, dict]:
     from leaffab.asbuilt import landscape
     from leaffab.plots.landscape import landscape_figure
     from leaffab.plots.output import figure_bytes
@@ -205,7 +214,18 @@ def _landscape_section(design, used, ab) -> tuple[H.Section, dict]:
     body += H.table(["state", "psi", "energy", "at branch end"], states)
     body += H.table(["quantity", "value"], [["dE_g (trigger)", _mJ(ls.delta_E_g_J)], ["dE_r (release)", _mJ(ls.delta_E_r_J)],
                                             ["xi", "—" if ls.xi is None else f"{ls.xi:+.4f}"], ["stable states", ls.stable_states]])
-    return H.Section("landscape", "Energy landscape", body), {k: v for k, v in ls.as_json().items() if k != "path"}
+    data = {k: v for k, v in ls.as_json().items() if k != "path"}
+    if pred is not None and pred.min_path_barrier_J is not None:
+        body += H.table(["barrier to trigger", "value"], [
+            ["uniform path (dE_g above)", _mJ(pred.uniform_barrier_J)],
+            ["lowest over all rigid motions", f"{_mJ(pred.min_path_barrier_J)}, peak at psi = {pred.min_path_psi_deg:.3f} deg"
+             + ("" if pred.min_path_converged else " (search not converged)")],
+            ["used for h*", "the lowest path" if pred.barrier_path == "min_path" else "the uniform path"]])
+        body += ("<p>The open and closed states are points of a (2n - 3)-dimensional space of rigid motions; a "
+                 "climbing-image string searches it for the path with the lowest peak. Every path between the phases "
+                 "passes the flat state, so no barrier is below E_flat - E_open (docs/model.md §4a).</p>")
+        data.update(min_path_barrier_J=pred.min_path_barrier_J, min_path_psi_deg=pred.min_path_psi_deg)
+    return H.Section("landscape", "Energy landscape", body), data
 
 
 def _threshold_section(design, pred, calibration, drops, progress, window=None, ab=None) -> tuple[H.Section, dict | None]:
@@ -424,7 +444,7 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
     section, data["calibration"] = _calibration_section(calibration, calibration_result, calibration_svg)
     sections.append(section)
     progress("report: energy landscape")
-    section, data["landscape"] = _landscape_section(design, used, ab)
+    section, data["landscape"] = _landscape_section(design, used, ab, pred)
     sections.append(section)
     if pred is not None:
         section, egap = _threshold_section(design, pred, calibration, drops, progress, window, ab)
