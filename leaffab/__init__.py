@@ -7,3 +7,39 @@ The pipeline, one subpackage a stage: :mod:`leaffab.design` (schema, loading) ->
 """
 
 __version__ = "0.1.0"
+
+
+def _record_early_signals():
+    """When this import starts the ``leaffab`` command (the console script or ``python -m
+    leaffab``), catch SIGINT, SIGTERM and SIGHUP from the first line leaffab runs: they are only
+    recorded here, so that no import is cut in half and no traceback is printed, and
+    :func:`leaffab.cli.main` ends the run with its one line. A library import changes nothing."""
+    import sys
+
+    argv0 = sys.argv[0] if getattr(sys, "argv", None) else ""
+    if argv0 != "-m" and not argv0.replace("\\", "/").rsplit("/", 1)[-1].startswith("leaffab"):
+        return None
+    import signal
+
+    pending: list[int] = []
+
+    def record(signum, frame):
+        pending.append(signum)
+
+    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
+        sig = getattr(signal, name, None)
+        if sig is not None:
+            try:
+                signal.signal(sig, record)
+            except (ValueError, OSError):
+                return None
+    import os
+
+    started = os.environ.get("LEAFFAB_TEST_STARTED")  # the start-up signal test waits for this file
+    if started:
+        open(started, "w").close()
+    return pending
+
+
+EARLY_SIGNALS = _record_early_signals()
+"""Signals that arrived while the command was starting (None when leaffab was imported as a library)."""

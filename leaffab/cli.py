@@ -126,27 +126,64 @@ def _check_paths(args) -> None:
             raise LeaffabError(f"{flag}: the file name is empty; give a file name")
 
 
+def _interrupted(signum: int) -> str:
+    """The one line for a run stopped by ``signum``: which set of outputs is there."""
+    from leaffab.atomic import run_state
+
+    name = signal.Signals(signum).name
+    _, published = run_state()
+    if published:
+        return (f"leaffab: interrupted ({name}) after this run's outputs were published; the new files in "
+                f"{', '.join(published)} are complete")
+    return f"leaffab: interrupted ({name}); nothing was published, the files are as they were before this run"
+
+
+def _signal_of(exc: BaseException) -> int | None:
+    """The signal behind ``exc``: it is the interruption itself, or an error raised while one
+    unwound an import or a library call (numpy turns an interrupted import into ImportError)."""
+    from leaffab.atomic import run_state
+
+    seen = set()
+    e: BaseException | None = exc
+    while e is not None and id(e) not in seen:
+        seen.add(id(e))
+        if isinstance(e, KeyboardInterrupt):
+            return signal.SIGINT
+        if isinstance(e, Interrupted):
+            return e.signum
+        e = e.__cause__ or e.__context__
+    return run_state()[0]
+
+
 def _run(argv: list[str] | None) -> int:
+    from leaffab import atomic
+    from leaffab.inputfiles import run_inputs
+
+    atomic.reset_run_state()
     try:
+        if sys.stdout is None:
+            raise LeaffabError("standard output is closed; give leaffab one (>/dev/null discards what it prints)")
         parser = build_parser()
         args = parser.parse_args(argv)
         if args.command is None:
             parser.print_help(sys.stderr)
             return 2
         _check_paths(args)
-        code = int(args.run(args) or 0)
+        with run_inputs():
+            code = int(args.run(args) or 0)
         sys.stdout.flush()
         return code
     except LeaffabError as exc:
+        signum = atomic.run_state()[0]
+        if signum is not None:  # the error is what the signal left behind (a half-read file)
+            print(_interrupted(signum), file=sys.stderr)
+            return 128 + signum
         print(f"leaffab: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("leaffab: interrupted (SIGINT); no output was half written", file=sys.stderr)
-        return 130
-    except Interrupted as exc:
-        print(f"leaffab: interrupted ({signal.Signals(exc.signum).name}); no output was half written",
-              file=sys.stderr)
-        return 128 + exc.signum
+    except (KeyboardInterrupt, Interrupted) as exc:
+        signum = _signal_of(exc)
+        print(_interrupted(signum), file=sys.stderr)
+        return 128 + signum
     except BrokenPipeError:
         _silence_stdout()
         return 0
@@ -158,7 +195,14 @@ def _run(argv: list[str] | None) -> int:
         print(f"leaffab: error: {_os_error_message(exc)}", file=sys.stderr)
         _silence_stdout()
         return 2
+    except RecursionError:
+        print("leaffab: error: an input is nested too deeply (lists or tables inside each other)", file=sys.stderr)
+        return 2
     except Exception as exc:  # a bug, not bad input: still one line unless debugging
+        signum = _signal_of(exc)
+        if signum is not None:
+            print(_interrupted(signum), file=sys.stderr)
+            return 128 + signum
         if os.environ.get("LEAFFAB_DEBUG"):
             raise
         print(
@@ -177,6 +221,14 @@ def main(argv: list[str] | None = None) -> int:
             warnings.simplefilter("ignore")
             logging.disable(logging.WARNING)
         try:
+            import leaffab
+
+            if leaffab.EARLY_SIGNALS:  # stopped while starting: nothing was done
+                from leaffab import atomic
+
+                atomic.reset_run_state()
+                print(_interrupted(leaffab.EARLY_SIGNALS[0]), file=sys.stderr)
+                return 128 + leaffab.EARLY_SIGNALS[0]
             return _run(argv)
         finally:
             logging.disable(previous_disable)

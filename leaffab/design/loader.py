@@ -35,7 +35,7 @@ from leaffab.design.schema import (
     Section,
 )
 from leaffab.errors import LeaffabError
-from leaffab.inputfiles import read_input
+from leaffab.inputfiles import MAX_DESIGN_BYTES, note_input, read_input
 
 RESERVED_LAYER_NAMES = ("pattern", "manifest", "assembly", "report", "calibration", "prediction")
 """Stems of other ``leaffab build`` outputs (pattern.fold/.svg, manifest.json, assembly.md, report.*,
@@ -84,7 +84,8 @@ def load_design(path: str | Path) -> Design:
     (5, 70.0, 30.0)
     """
     p = Path(path)
-    return design_from_dict(parse_toml(read_input(p, what="design file"), where=str(p)), source=p)
+    return design_from_dict(parse_toml(read_input(p, what="design file", max_bytes=MAX_DESIGN_BYTES), where=str(p)),
+                            source=p)
 
 
 def parse_toml(raw: bytes, *, where: str) -> dict[str, Any]:
@@ -324,6 +325,7 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
         cv = _read_table(s, t, w, use_defaults=True)
         base = source.parent if source is not None else Path.cwd()
         cv["data"] = (base / cv["data"]).resolve() if not Path(cv["data"]).is_absolute() else Path(cv["data"])
+        note_input(cv["data"])  # no output of the run may overwrite it, whether or not the command reads it
         calibration = CalibrationSpec(**cv)
 
     name = meta["name"] or (source.stem if source is not None else "design")

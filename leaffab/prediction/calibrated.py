@@ -14,7 +14,7 @@ from pathlib import Path
 
 from leaffab.design import CreaseSpec, Design
 from leaffab.errors import LeaffabError
-from leaffab.inputfiles import read_input
+from leaffab.inputfiles import check_regular, read_input
 
 SECTION_OF_ROLE = {"boundary": "boundary", "main_inner": "main", "main_outer": "main", "sub": "sub"}
 _SIGN = {"boundary": -1.0, "main": 1.0, "sub": 1.0}  # main: inner valley rests at +r, outer at -r
@@ -99,12 +99,13 @@ def design_calibration(design: Design):
     if design.calibration is None:
         return None
     data = Path(design.calibration.data)
-    if not data.is_file():
+    try:
+        check_regular(data, what="test data file")
+    except LeaffabError as exc:
         # Name the design and its key: a copied template's relative path breaks here, and the data
         # file's name alone does not tell the user which file to edit.
-        what = "is a folder" if data.is_dir() else "does not exist"
-        raise LeaffabError(f"{design.source or design.name}: [calibration] data: {data} {what} (a relative path is "
-                           "taken from the design file's folder)")
+        raise LeaffabError(f"{design.source or design.name}: [calibration] data: {exc} (a relative path is "
+                           "taken from the design file's folder)") from None
     return calibrate_with_fixture(data, design.calibration)
 
 
