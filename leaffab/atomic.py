@@ -148,6 +148,11 @@ def pause_point(point: str) -> None:
         time.sleep(0.01)
 
 
+def _real(path) -> Path:
+    """The real path (symlinks followed); a symlink loop stays as written instead of raising."""
+    return Path(os.path.realpath(path))
+
+
 def _fail(target, exc: OSError, verb: str = "cannot write") -> LeaffabError:
     return LeaffabError(f"{target}: {verb}: {exc.strerror or exc}")
 
@@ -250,7 +255,7 @@ def folder_lock(folder: Path):
 def _folder_locks(folders):
     """Lock several folders, in one order (their real paths) so that two runs cannot deadlock."""
     with contextlib.ExitStack() as stack:
-        for folder in sorted(folders, key=lambda f: str(Path(f).resolve())):
+        for folder in sorted(folders, key=lambda f: str(_real(f))):
             stack.enter_context(folder_lock(folder))
         yield
 
@@ -488,10 +493,16 @@ def _discard(folder: Path, staging: Path, names, notes: list[str]) -> None:
 
 # --- writing --------------------------------------------------------------------------------------
 
+def check_target(target: str | os.PathLike, protect=()) -> None:
+    """Refuse, before any work, an output path that is an input of the run (``protect`` and every
+    input the run has read or been named so far), a folder, a device or FIFO, or lies under a file."""
+    _check_target(Path(target), _all_protected(protect))
+
+
 def _check_target(target: Path, protect) -> None:
-    resolved = target.resolve()
+    resolved = _real(target)
     for p in protect:
-        if Path(p).resolve() == resolved:
+        if _real(p) == resolved:
             raise LeaffabError(f"{target}: refusing to overwrite an input file; choose another output path")
     try:
         st = os.stat(target)
@@ -571,9 +582,9 @@ def write_many(outputs, *, protect: tuple[Path, ...] = (), remove: dict[Path, di
     seen: set[Path] = set()
     for target, _ in items:
         _check_target(target, protected)
-        if target.resolve() in seen:
+        if _real(target) in seen:
             raise LeaffabError(f"{target}: named for two outputs of this run; choose different paths")
-        seen.add(target.resolve())
+        seen.add(_real(target))
     folders: dict[Path, list[tuple[Path, bytes]]] = {}
     for target, data in items:
         folders.setdefault(target.parent, []).append((target, data))
@@ -724,7 +735,7 @@ def _publish_folder_locked(outdir: Path, files: dict[str, bytes], protected, not
             previous = {n: h for n, h in dict(raw).items() if _plain_name(n) and isinstance(h, str)}
         except (OSError, ValueError, TypeError, AttributeError, RecursionError):
             notes.append(f"{record}: unreadable; files of the earlier build are not removed")
-    real_protected = {Path(p).resolve() for p in protected}
+    real_protected = {_real(p) for p in protected}
     stale: dict[str, str] = {}
     kept = []
     for name, digest in sorted(previous.items()):
@@ -732,7 +743,7 @@ def _publish_folder_locked(outdir: Path, files: dict[str, bytes], protected, not
         if name in files or name.startswith(".") or not path.is_file():
             continue
         try:
-            same = path.resolve() not in real_protected and _digest_of(path) == digest
+            same = _real(path) not in real_protected and _digest_of(path) == digest
         except OSError:
             same = False
         if same:
@@ -757,7 +768,7 @@ def _publish_folder_locked(outdir: Path, files: dict[str, bytes], protected, not
     try:
         foreign = sorted(e.name for e in os.scandir(outdir)
                          if e.is_file() and e.name not in files and e.name not in previous and not e.name.startswith(".")
-                         and e.name not in {a for a, _ in aside.values()} and Path(e.path).resolve() not in real_protected)
+                         and e.name not in {a for a, _ in aside.values()} and _real(e.path) not in real_protected)
     except OSError:
         foreign = []
     if foreign:

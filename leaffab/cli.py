@@ -169,6 +169,9 @@ def _run(argv: list[str] | None) -> int:
             parser.print_help(sys.stderr)
             return 2
         _check_paths(args)
+        from leaffab.commands.common import check_outputs
+
+        check_outputs(args)
         with run_inputs():
             code = int(args.run(args) or 0)
         sys.stdout.flush()

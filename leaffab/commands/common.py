@@ -31,10 +31,31 @@ def design_path(args) -> Path:
 
 
 def load(args):
-    """Load the design named by ``args.design`` (see :func:`design_path`)."""
+    """Load the design named by ``args.design`` (see :func:`design_path`) and check every output
+    path of the command against it (:func:`check_outputs`) before any work."""
     from leaffab.design import load_design
 
-    return load_design(design_path(args))
+    design = load_design(design_path(args))
+    check_outputs(args, design)
+    return design
+
+
+OUTPUT_OPTIONS = ("output", "svg", "csv", "plot", "plot_family", "plot_path", "fold", "gif")
+"""``args`` attributes that name an output file (``output`` is a folder for build, cut and coupon)."""
+
+
+def check_outputs(args, design=None) -> None:
+    """The one check every writing command shares: no output path may be an input of the run (a file
+    named on the command line, the design, a file the design names, any file read so far), a
+    folder, a device or a FIFO. The CLI calls it before the command runs and :func:`load` again
+    once the design is known; :mod:`leaffab.atomic` repeats it when the files are written."""
+    from leaffab.atomic import check_target
+
+    protect = inputs(args, design)
+    for dest in OUTPUT_OPTIONS:
+        value = getattr(args, dest, None)
+        if isinstance(value, str) and value.strip() and not Path(value).is_dir():
+            check_target(Path(value), protect)
 
 
 def inputs(args, design=None) -> tuple[Path, ...]:

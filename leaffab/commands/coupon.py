@@ -57,6 +57,6 @@ def run(args) -> int:
     outputs = coupon_outputs(cs, formats=formats, initial_angle_deg=args.initial_angle)
     outdir = Path(args.output)
     for path in atomic.write_many({outdir / name: data for name, data in sorted(outputs.items())},
-                                  protect=common.inputs(args)):
+                                  protect=common.inputs(args, design)):
         print(path)
     return 0

@@ -67,7 +67,7 @@ def run(args) -> int:
         from leaffab.pattern import pattern_for
 
         outputs[args.gif] = drop_gif(model, pattern_for(design), result)
-    atomic.write_many(outputs, protect=common.inputs(args))
+    atomic.write_many(outputs, protect=common.inputs(args, design))
     if args.json:
         common.print_json(result.to_json_dict())
     else:

@@ -77,7 +77,7 @@ def _run_window(args, design) -> int:
     if args.output:
         tuned = replace(with_pet_gap(design, best.gap_mm), name=f"{design.name}-tuned",
                         description=f"{design.name} with [pet] gap_mm tuned to hold a {args.target_window:g} m drop")
-        atomic.write_text(args.output, dump_design(tuned), protect=common.inputs(args))
+        atomic.write_text(args.output, dump_design(tuned), protect=common.inputs(args, design))
     if args.json:
         common.print_json({"target_window_m": args.target_window, "best": best.to_json_dict(),
                            "tried": [t.to_json_dict() for t in tried]})

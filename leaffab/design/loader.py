@@ -324,7 +324,7 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
     if t is not None:
         cv = _read_table(s, t, w, use_defaults=True)
         base = source.parent if source is not None else Path.cwd()
-        cv["data"] = (base / cv["data"]).resolve() if not Path(cv["data"]).is_absolute() else Path(cv["data"])
+        cv["data"] = Path(os.path.realpath(base / cv["data"])) if not Path(cv["data"]).is_absolute() else Path(cv["data"])
         note_input(cv["data"])  # no output of the run may overwrite it, whether or not the command reads it
         calibration = CalibrationSpec(**cv)
 
