@@ -141,4 +141,6 @@ def read_input(path: str | Path, *, what: str, max_bytes: int = MAX_INPUT_BYTES)
 
 
 def _size(n: int) -> str:
-    return f"{n / (1024 * 1024):.3g} MB" if n >= 1024 * 1024 else f"{n} bytes"
+    if n >= 1024 * 1024:
+        return f"{n / (1024 * 1024):,.3g} MB"
+    return f"{n / 1024:,.3g} kB" if n >= 1024 else f"{n} bytes"

@@ -12,6 +12,9 @@ from pathlib import Path
 from leaffab.errors import LeaffabError
 from leaffab.inputfiles import read_input
 
+MAX_DROPS = 10_000
+"""Drop results in one file (a drop-test series has tens): the report plots and tabulates each."""
+
 OUTCOMES = ("no_trigger", "grasp", "trigger_no_hold")
 """The paper's three drop outcomes (Fig 4c: cross, circle, triangle)."""
 
@@ -39,9 +42,12 @@ def read_drops(path: str | Path) -> tuple[Drop, ...]:
     """
     p = Path(path)
     try:
-        text = read_input(p, what="drop-test file").decode("utf-8-sig")
+        text = read_input(p, what="drop-test file", max_bytes=MAX_DROPS * 100).decode("utf-8-sig")
     except UnicodeDecodeError:
         raise LeaffabError(f"{p}: drop-test file is not UTF-8 text") from None
+    lines = text.count("\n") + 1
+    if lines > MAX_DROPS + 1:
+        raise LeaffabError(f"{p}: {lines:,} lines, more than the limit of {MAX_DROPS:,} drop results (one a line)")
     rows = list(csv.reader(line for line in text.splitlines() if line.strip()))
     if not rows:
         raise LeaffabError(f"{p}: empty drop-test file; expected columns height_mm,outcome")

@@ -10,6 +10,7 @@ block is the first one in the file (``--block N`` or ``--specimen N`` pick anoth
 
 from __future__ import annotations
 
+import csv
 import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,7 +19,7 @@ import numpy as np
 
 from leaffab.errors import LeaffabError
 from leaffab.inputfiles import read_input
-from leaffab.readers import names, sniff, units
+from leaffab.readers import guard, names, sniff, units
 from leaffab.readers.table import Block, Column, find_blocks
 
 ROLES = ("displacement", "force", "time", "cycle", "angle", "moment")
@@ -95,6 +96,7 @@ def read_data(path: str | Path, *, columns: dict[str, str | None] | None = None,
     """
     p = Path(path)
     raw = read_input(p, what="data file")
+    guard.check(p, raw)  # limits, encryption and markup, before any parser sees the bytes
     fmt = sniff.spreadsheet_format(raw)
     notes: list[str] = []
     if fmt is None:
@@ -103,7 +105,10 @@ def read_data(path: str | Path, *, columns: dict[str, str | None] | None = None,
         from leaffab.readers import text as textmod
 
         decoded, encoding = sniff.decode(p, raw)
-        rows, numbers, delimiter, decimal = textmod.read_rows(p, decoded)
+        try:
+            rows, numbers, delimiter, decimal = textmod.read_rows(p, decoded)
+        except csv.Error as exc:  # a quoted cell that runs on over many lines, past csv's field limit
+            raise LeaffabError(f"{p}: not a table of numbers: {exc} (an unclosed quote?)") from None
         blocks, why = find_blocks(rows, numbers, decimal, delimiter)
         fmt_name = {"\t": "tsv", " ": "text"}.get(delimiter, "csv")
         sheet_name, sheet_list = None, ()

@@ -29,9 +29,12 @@ def spreadsheet_format(raw: bytes) -> str | None:
             with zipfile.ZipFile(io.BytesIO(raw)) as z:
                 names = set(z.namelist())
                 if "xl/workbook.xml" in names:
-                    types = z.read("[Content_Types].xml") if "[Content_Types].xml" in names else b""
+                    types = b""
+                    if "[Content_Types].xml" in names:  # its head says whether macros are enabled
+                        with z.open("[Content_Types].xml") as fh:
+                            types = fh.read(65536)
                     return "xlsm" if b"macroEnabled" in types or "xl/vbaProject.bin" in names else "xlsx"
-                if "mimetype" in names and z.read("mimetype").startswith(b"application/vnd.oasis.opendocument"):
+                if "mimetype" in names and z.open("mimetype").read(256).startswith(b"application/vnd.oasis.opendocument"):
                     return "ods"
         except (zipfile.BadZipFile, KeyError, OSError):
             return None

@@ -23,9 +23,11 @@ import numpy as np
 from leaffab.readers import units
 from leaffab.readers.text import NUMBER, Plain, bulk_numbers
 
-_LABEL = re.compile(r"^\s*(\d+)\s*[-_:. ]\s*\D")
+# Both linear in the cell's length: no two stars over the same characters (``\s*\D`` matches
+# exactly what ``\D`` does, and the optional "No." takes its own blanks).
+_LABEL = re.compile(r"^\s*(\d+)\s*[-_:. ]\D")
 _SPECIMEN = re.compile(r"(specimen|sample|probe|próbka|probka|éprouvette|eprouvette|probeta|provino|试样|样品|試験片)"
-                       r"\s*(?:no\.?|nr\.?|n°|#)?\s*(\d+)", re.IGNORECASE)
+                       r"\s*(?:(?:no\.?|nr\.?|n°|#)\s*)?(\d+)", re.IGNORECASE)
 _BLANK, _TEXT, _DATA = 0, 1, 2
 
 
@@ -71,7 +73,8 @@ def split_header(cell: str) -> tuple[str, str]:
     >>> split_header("Total Cycle Count(Rotary Waveform)")
     ('Total Cycle Count(Rotary Waveform)', '')
     """
-    m = re.match(r"^(.*?)\s*[(\[]([^()\[\]]*)[)\]]\s*$", cell)
+    # linear: the name ends in a non-blank, so the blanks before the bracket are the \s* alone
+    m = re.match(r"^((?:.*\S)?)\s*[(\[]([^()\[\]]*)[)\]]\s*$", cell)
     if m and m.group(1) and _unit_like(m.group(2)):
         return m.group(1).strip(), m.group(2).strip()
     m = re.match(r"^(.+)_([^_]+)$", cell)

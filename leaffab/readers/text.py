@@ -24,10 +24,13 @@ DELIMITER_NAMES = {",": "comma", ";": "semicolon", "\t": "tab", " ": "space"}
 
 
 NUMBER = {
-    ".": re.compile(r"\s*(?:[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity))\s*", re.IGNORECASE),
-    ",": re.compile(r"\s*(?:[+-]?(?:\d+,?\d*|,\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity))\s*", re.IGNORECASE),
+    ".": re.compile(r"\s*(?:[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity))\s*", re.IGNORECASE),
+    ",": re.compile(r"\s*(?:[+-]?(?:\d+(?:,\d*)?|,\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity))\s*", re.IGNORECASE),
 }
-"""A cell that is a number in each decimal convention (what float() reads, NaN and inf included)."""
+"""A cell that is a number in each decimal convention (what float() reads, NaN and inf included);
+linear in the cell's length: digits, then optionally the mark and more digits, rather than digits,
+an optional mark and digits again, which backtracks quadratically over a long run of digits that
+is no number."""
 
 
 def number(cell: str, decimal: str) -> float | None:
@@ -122,7 +125,12 @@ def read_rows(path, text: str) -> tuple[list, list[int], str, str]:
                 f"{path}: mixed separators: line {head_idx[0] + 1} reads as {_describe(head)} but line "
                 f"{tail_idx[-1] + 1} as {_describe(dialect)}; save the file with one separator")
     delim, dec = dialect
-    plain = _plain_pattern(delim, dec).fullmatch
+    pattern = _plain_pattern(delim, dec).fullmatch
+
+    def plain(line: str) -> bool:
+        # A quoted cell holding the delimiter ("1,600.000") is one cell: the csv module splits it.
+        return bool(pattern(line)) and ('"' not in line or not any(delim in q for q in line.split('"')[1::2]))
+
     rows: list = [Plain(line) if plain(line) else None for line in lines]
     other = [i for i, r in enumerate(rows) if r is None]
     if delim == " ":
