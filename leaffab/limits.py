@@ -42,6 +42,10 @@ MAX_CUT_FILE_PERFORATIONS = 20_000
 49,500 (5 creases of 9,900) on a loaded 2-core machine, about 0.55 ms per cut beyond the rest of
 the build, so 20,000 keep a build near 25 s there. The paper prototype has 10."""
 
+MAX_COUPON_GAPS = 50
+"""``coupon --gaps``: coupons in one run; one coupon of the prototype costs about 0.1 s of CPU (10 in
+0.94 s, measured on a loaded 2-core machine), so 50 stay near 5 s; a calibration series uses 3 to 5."""
+
 MIN_KERF_MM = 1e-3
 """Smallest non-zero kerf: below 1 micrometre the compensation is smaller than the geometry's
 1 nm grid can resolve reliably (and no laser burns so thin a line); 0 means "no compensation"."""
@@ -100,6 +104,12 @@ def check_cut_file_perforations(total: int, *, cut_length_mm: float, gap_mm: flo
         raise LeaffabError(
             f"[pet] cut_length_mm {cut_length_mm:g}, gap_mm {gap_mm:g}: {total} perforation cuts over all PET creases, "
             f"more than the limit of {MAX_CUT_FILE_PERFORATIONS} that the cut files draw; use longer cuts or bridges")
+
+
+def check_coupon_gaps(count: int) -> None:
+    if count > MAX_COUPON_GAPS:
+        raise LeaffabError(f"--gaps: {count} bridge lengths, more than the limit of {MAX_COUPON_GAPS} coupons in one run; "
+                           "cut them in several runs")
 
 
 def check_kerf(kerf_mm: float, what: str) -> None:

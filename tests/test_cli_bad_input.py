@@ -175,4 +175,5 @@ def test_errors_about_design_values_found_while_cutting_name_the_design_file(tmp
     assert code == 2
     assert err.startswith(f"leaffab: error: {design}: [fabrication] sheet_mm") and err.count("\n") == 1
     code, _, err = run_cli("cut", design, "-o", tmp_path / "out", "--kerf", "-1")
-    assert code == 2 and err.startswith("leaffab: error: --kerf")  # an option error names the option only
+    # an option error names the option only (argparse says "argument --kerf", with the schema's range)
+    assert code == 2 and err.startswith("leaffab: error: argument --kerf") and str(design) not in err

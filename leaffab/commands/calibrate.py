@@ -19,8 +19,10 @@ def register(sub) -> None:
     p = sub.add_parser("calibrate", help=HELP, description=DESCRIPTION)
     p.add_argument("data", metavar="DATA", help="test-machine export: CSV/TSV/TXT/DAT (any delimiter, decimal mark "
                    "and encoding) or an .xls/.xlsx/.xlsm/.ods workbook; `leaffab inspect DATA` shows how it is read")
-    p.add_argument("--width", type=float, required=True, metavar="MM", help="crease width of the sample (mm)")
-    p.add_argument("--flap-length", type=float, metavar="MM", help="flap length a of the fixture (mm)")
+    p.add_argument("--width", type=common.schema_number("calibration", "width_mm", "--width"), required=True,
+                   metavar="MM", help="crease width of the sample (mm)")
+    p.add_argument("--flap-length", type=common.schema_number("calibration", "flap_length_mm", "--flap-length"),
+                   metavar="MM", help="flap length a of the fixture (mm)")
     p.add_argument("--initial-angle", type=float, metavar="DEG",
                    help="fold angle at zero displacement (deg, in (0, 180))")
     for role in ("displacement", "force", "cycle", "angle", "moment"):

@@ -87,9 +87,37 @@ def require_suffix(path: str, suffixes: tuple[str, ...], option: str) -> Path:
     return p
 
 
+def schema_number(section: str, key: str, flag: str):
+    """argparse type of a flag that sets a design value: the schema's own type and range (one
+    declaration), so ``--ball-mass`` takes exactly what ``[ball] mass_g`` takes."""
+    import argparse
+    import math
+
+    def parse(text: str):
+        from leaffab.design.loader import check_number
+        from leaffab.design.schema import SECTIONS_BY_NAME
+
+        declared = SECTIONS_BY_NAME[section].key(key)
+        try:
+            value = int(text) if declared.kind == "int" else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {'an integer' if declared.kind == 'int' else 'a number'}, "
+                                             f"got {text[:40]!r}") from None
+        if isinstance(value, float) and not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"expected a finite number, got {text[:40]!r}")
+        try:
+            return check_number(declared, value, f"[{section}]")
+        except LeaffabError as exc:
+            raise argparse.ArgumentTypeError(f"{str(exc).split(': ', 1)[1]} (the range of [{section}] {key})") from None
+
+    parse.__name__ = flag  # argparse names the type in "invalid <type> value"
+    return parse
+
+
 def add_ball_mass_argument(parser) -> None:
     """``--ball-mass G`` of the commands that drop a ball (predict, drop, window)."""
-    parser.add_argument("--ball-mass", type=float, metavar="G", help="ball mass (g); default: the design's [ball] mass_g")
+    parser.add_argument("--ball-mass", type=schema_number("ball", "mass_g", "--ball-mass"), metavar="G",
+                        help="ball mass (g, as [ball] mass_g allows); default: the design's [ball] mass_g")
 
 
 def add_calibration_arguments(parser) -> None:

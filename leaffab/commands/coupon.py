@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 from leaffab.commands import common
@@ -20,23 +21,29 @@ def register(sub) -> None:
     p.add_argument("--gaps", metavar="MM,MM,...", help="bridge lengths g, one coupon each (default: [pet].gap_mm)")
     p.add_argument("--crease", default="boundary", metavar="ROLE",
                    help="crease role to build (boundary, main_inner, main_outer, sub; default: boundary)")
-    p.add_argument("--width", type=float, metavar="MM", help="coupon width = crease length (default: [calibration] width_mm)")
-    p.add_argument("--flap-length", type=float, metavar="MM",
+    p.add_argument("--width", type=common.schema_number("calibration", "width_mm", "--width"), metavar="MM", help="coupon width = crease length (default: [calibration] width_mm)")
+    p.add_argument("--flap-length", type=common.schema_number("calibration", "flap_length_mm", "--flap-length"),
+                   metavar="MM",
                    help="flap length a on each side (default: [calibration] flap_length_mm)")
     p.add_argument("--initial-angle", type=float, metavar="DEG",
                    help="initial fold angle for the instructions (default: [calibration] initial_angle_deg, else 100)")
     p.add_argument("--format", default="dxf,svg", metavar="dxf,svg", help="comma-separated file formats")
-    p.add_argument("--kerf", type=float, metavar="MM", help="laser kerf in mm (default: [fabrication].kerf_mm)")
+    p.add_argument("--kerf", type=common.schema_number("fabrication", "kerf_mm", "--kerf"), metavar="MM", help="laser kerf in mm (default: [fabrication].kerf_mm)")
     p.set_defaults(run=run)
 
 
 def _gaps(text: str | None, design) -> tuple[float, ...]:
     if text is None:
         return (float(design.pet.gap_mm),)
+    from leaffab.limits import check_coupon_gaps
+
+    parts = [t for t in text.split(",") if t.strip()]
+    check_coupon_gaps(len(parts))
+    gap = common.schema_number("pet", "gap_mm", "--gaps")
     try:
-        return tuple(float(t) for t in text.split(",") if t.strip())
-    except ValueError:
-        raise LeaffabError(f"--gaps {text}: expected comma-separated lengths in mm, e.g. 8,11.5,15") from None
+        return tuple(gap(t) for t in parts)
+    except argparse.ArgumentTypeError as exc:
+        raise LeaffabError(f"--gaps {text[:60]}: {exc}; expected comma-separated lengths in mm, e.g. 8,11.5,15") from None
 
 
 def run(args) -> int:

@@ -16,7 +16,7 @@ def register(sub) -> None:
     common.add_design_argument(p)
     p.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="output folder")
     add_format_arguments(p)
-    p.add_argument("--kerf", type=float, metavar="MM", help="laser kerf in mm (default: [fabrication].kerf_mm)")
+    p.add_argument("--kerf", type=common.schema_number("fabrication", "kerf_mm", "--kerf"), metavar="MM", help="laser kerf in mm (default: [fabrication].kerf_mm)")
     p.set_defaults(run=run)
 
 

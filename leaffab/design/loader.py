@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 import os
+import re
+import reprlib
 import tomllib
 from dataclasses import replace
 from pathlib import Path
@@ -43,7 +45,11 @@ calibration.json/.svg, prediction.json): a layer's files ``<name>.dxf``/``<name>
 collide with them (compared without case, as on macOS and Windows file systems)."""
 
 MAX_LAYER_NAME = 64
-"""Longest layer name: it is a file stem, and file systems allow 255 bytes per name."""
+"""Longest layer name in characters: it is a file stem and a label."""
+
+MAX_LAYER_NAME_BYTES = 200
+"""Longest layer name in UTF-8 bytes: file systems allow 255 bytes per name, and the name gets a
+file ending (``.lbrn2``) and, in coupons, a prefix; 64 letters of four bytes each would be 256."""
 
 
 def layer_name_problem(name: str) -> str | None:
@@ -63,6 +69,8 @@ def layer_name_problem(name: str) -> str | None:
         return "starts or ends with a space"
     if len(name) > MAX_LAYER_NAME:
         return f"is longer than {MAX_LAYER_NAME} characters"
+    if len(name.encode("utf-8", "surrogatepass")) > MAX_LAYER_NAME_BYTES:
+        return f"is longer than {MAX_LAYER_NAME_BYTES} bytes in UTF-8, too long for a file name with its ending"
     if name.startswith("."):
         return "starts with a dot (a hidden file)"
     bad = sorted({ch for ch in name if not (ch.isalnum() or ch in "_-+. ")})
@@ -92,15 +100,85 @@ def parse_toml(raw: bytes, *, where: str) -> dict[str, Any]:
     """The TOML table of a design file's bytes; ``where`` names the file in errors."""
     try:
         # utf-8-sig: Windows editors save UTF-8 with a byte-order mark, which TOML itself does not allow.
-        return tomllib.loads(raw.decode("utf-8-sig"))
+        text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
         raise LeaffabError(f"{where}: not a TOML file (not UTF-8 text)") from None
+    depth = _nesting(text)
+    if depth > MAX_NESTING:
+        raise LeaffabError(f"{where}: not a design file: arrays or tables nested {depth:,} deep (a design nests at "
+                           f"most 3; the limit is {MAX_NESTING})")
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise LeaffabError(f"{where}: not a valid TOML file: {exc}") from None
+    except (ValueError, RecursionError) as exc:  # an integer of more than 4,300 digits, a nesting tomllib cannot hold
+        raise LeaffabError(f"{where}: not a valid TOML file: {str(exc)[:120]}") from None
+
+
+MAX_NESTING = 32
+"""Deepest nesting of arrays and inline tables a design file may have (a design nests at most 3)."""
+
+_OPENERS = re.compile(r'"""[\s\S]*?"""|\'\'\'[\s\S]*?\'\'\'|[\[\]{}]|"(?:[^"\\\n]|\\.)*"|\'[^\'\n]*\'|#[^\n]*')
+
+
+def _nesting(text: str) -> int:
+    """Deepest nesting of ``[`` and ``{`` outside strings and comments (a bound tomllib's recursion
+    would meet first); linear, and cheap for a 1 MB file."""
+    if text.count("[") + text.count("{") <= MAX_NESTING:
+        return 0
+    depth = deepest = 0
+    for m in _OPENERS.finditer(text):
+        ch = m.group(0)
+        if ch in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif ch in "]}":
+            depth = max(0, depth - 1)
+    return deepest
 
 
 def _where(source: Path | None) -> str:
     return str(source) if source is not None else "<design>"
+
+
+_SHOW = reprlib.Repr()
+_SHOW.maxlevel, _SHOW.maxstring, _SHOW.maxother, _SHOW.maxlist, _SHOW.maxdict = 2, 40, 40, 4, 4
+
+
+def show(value: Any) -> str:
+    """A value as a message shows it: short, whatever its size or nesting (no 400-digit integer, no
+    200,000-character name, no 2,000 nested lists in a one-line error)."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** 18:
+        return f"an integer of {len(str(abs(value))) if abs(value) < 10 ** 4000 else 'over 4,000'} digits"
+    if isinstance(value, float):
+        return repr(value)  # all the digits: "got 10" is not printed for 10.000001
+    if isinstance(value, str) and len(value) > 40:
+        return f"{value[:20]!r}... ({len(value):,} characters)"
+    try:
+        return _SHOW.repr(value)
+    except RecursionError:
+        return "a value nested too deeply"
+
+
+def check_number(key: Key, value: Any, where: str) -> float | int:
+    """``value`` checked against ``key``'s type and range (the one declaration the loader, the web
+    form and the command-line flags share); a LeaffabError ``<where> <key>: ...`` otherwise."""
+    return _check_value(key, value, where)
+
+
+def _number(v: Any, kind: str) -> float | int | None:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return None
+    if kind == "int":
+        return v if isinstance(v, int) else None
+    if isinstance(v, int):
+        try:
+            v = float(v)  # an integer beyond float's range is not a finite number
+        except OverflowError:
+            return None
+    if not math.isfinite(v):
+        return None
+    return float(v)
 
 
 def _check_value(key: Key, value: Any, where: str) -> Any:
@@ -109,52 +187,47 @@ def _check_value(key: Key, value: Any, where: str) -> Any:
     def fail(msg: str) -> LeaffabError:
         return LeaffabError(f"{where} {key.name}: {msg}")
 
-    def number(v: Any, kind: str) -> float | int:
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            return None
-        if kind == "int":
-            return v if isinstance(v, int) else None
-        if not math.isfinite(v):
-            return None
-        return float(v)
-
     if key.kind in ("int", "float"):
-        v = number(value, key.kind)
+        v = _number(value, key.kind)
         if v is None:
             expected = "an integer" if key.kind == "int" else "a finite number"
-            raise fail(f"expected {expected}{' in ' + key.unit if key.unit else ''}, got {value!r}")
+            raise fail(f"expected {expected}{' in ' + key.unit if key.unit else ''}, got {show(value)}")
         _check_range(key, v, fail)
         return v
     if key.kind == "float_pair":
         if not isinstance(value, list) or len(value) != 2:
-            raise fail(f"expected a list of two numbers in {key.unit}, got {value!r}")
+            raise fail(f"expected a list of two numbers in {key.unit}, got {show(value)}")
         out = []
         for item in value:
-            v = number(item, "float")
+            v = _number(item, "float")
             if v is None:
-                raise fail(f"expected a list of two numbers in {key.unit}, got {value!r}")
+                raise fail(f"expected a list of two numbers in {key.unit}, got {show(value)}")
             _check_range(key, v, fail)
             out.append(v)
         return tuple(out)
     if key.kind in ("str", "path"):
         if not isinstance(value, str):
-            raise fail(f"expected a string, got {value!r}")
+            raise fail(f"expected a string, got {show(value)}")
         if key.choices and value not in key.choices:
-            raise fail(f"{value!r} is not one of {', '.join(key.choices)}")
+            raise fail(f"{show(value)} is not one of {', '.join(key.choices)}")
         if key.kind == "path" and not value.strip():
             raise fail("expected a file path, got an empty string")
+        size = len(value.encode("utf-8", "surrogatepass")) if key.kind == "path" else len(value)
+        if key.max_length is not None and size > key.max_length:
+            raise fail(f"{show(value)} is longer than {key.max_length:,} "
+                       f"{'bytes' if key.kind == 'path' else 'characters'}, the limit")
         bad = _unwritable_characters(value, allow="" if key.name in LINE_KEYS else "\t\n")
         if bad:
-            raise fail(f"{value!r} has characters that cannot go into the output files (SVG, DXF, JSON): {bad}")
+            raise fail(f"{show(value)} has characters that cannot go into the output files (SVG, DXF, JSON): {bad}")
         return value
     if key.kind == "str_list":
         if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-            raise fail(f"expected a list of strings, got {value!r}")
+            raise fail(f"expected a list of strings, got {show(value)}")
         for v in value:
             if key.choices and v not in key.choices:
-                raise fail(f"{v!r} is not one of {', '.join(key.choices)}")
+                raise fail(f"{show(v)} is not one of {', '.join(key.choices)}")
         if len(set(value)) != len(value):
-            raise fail(f"lists an entry twice: {value!r}")
+            raise fail(f"lists an entry twice: {show(value)}")
         return tuple(value)
     raise AssertionError(f"unknown key kind {key.kind}")
 
@@ -179,11 +252,11 @@ def _check_range(key: Key, v: float, fail) -> None:
     if key.minimum is not None:
         if v < key.minimum or (key.minimum_exclusive and v == key.minimum):
             op = ">" if key.minimum_exclusive else ">="
-            raise fail(f"must be {op} {key.minimum:g}{unit}, got {v:g}")
+            raise fail(f"must be {op} {key.minimum:g}{unit}, got {show(v)}")
     if key.maximum is not None:
         if v > key.maximum or (key.maximum_exclusive and v == key.maximum):
             op = "<" if key.maximum_exclusive else "<="
-            raise fail(f"must be {op} {key.maximum:g}{unit}, got {v:g}")
+            raise fail(f"must be {op} {key.maximum:g}{unit}, got {show(v)}")
 
 
 def _read_table(section: Section, table: Any, where: str, *, use_defaults: bool) -> dict[str, Any]:
@@ -312,7 +385,7 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
         for i, layer in enumerate(layers):
             problem = layer_name_problem(layer.name)
             if problem:
-                raise LeaffabError(f"{where}: [[layers]] #{i + 1} name {layer.name!r} {problem}")
+                raise LeaffabError(f"{where}: [[layers]] #{i + 1} name {show(layer.name)} {problem}")
             if names.count(layer.name.lower()) > 1:
                 raise LeaffabError(f"{where}: [[layers]] name {layer.name!r} is used twice (names are compared "
                                    "without case, like file names on macOS and Windows)")

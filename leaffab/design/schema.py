@@ -39,6 +39,21 @@ MAX_KAPPA = 1e6
 """Largest crease stiffness, N*mm/rad or N*mm/rad per mm of width: a steel hinge is about 1e4;
 at 1e308 the energies overflow to inf."""
 
+MAX_NAME_CHARS = 100
+"""Longest design or material name: both label every cut sheet, and the label of a 100-character
+design name and material with a 64-character layer name still fits the default 610 x 457 mm bed in
+every cut format (checked by writing it; at 255 characters the label needs a 766 mm sheet)."""
+
+MAX_TEXT_CHARS = 10_000
+"""Longest free text (a design's description, shown in the report)."""
+
+MAX_COLUMN_NAME_CHARS = 255
+"""Longest column name a design may give (``[calibration] *_col``): longer than any header cell the
+readers accept is no column of a test export."""
+
+MAX_PATH_BYTES = 4096
+"""Longest path a design may name (PATH_MAX of Linux; no file system takes a longer one)."""
+
 
 @dataclass(frozen=True)
 class Key:
@@ -58,6 +73,7 @@ class Key:
     minimum_exclusive: bool = False
     maximum_exclusive: bool = False
     choices: tuple[str, ...] | None = None
+    max_length: int | None = None  # characters of a str key (bytes in UTF-8 for a path)
 
 
 @dataclass(frozen=True)
@@ -113,8 +129,9 @@ SECTIONS: tuple[Section, ...] = (
         name="design",
         doc="Name and description, used in file labels and the report.",
         keys=(
-            Key("name", "str", None, "", "design name; default: the file name without extension"),
-            Key("description", "str", "", "", "free text"),
+            Key("name", "str", None, "", "design name; default: the file name without extension",
+                max_length=MAX_NAME_CHARS),
+            Key("description", "str", "", "", "free text", max_length=MAX_TEXT_CHARS),
         ),
     ),
     Section(
@@ -281,7 +298,7 @@ SECTIONS: tuple[Section, ...] = (
             Key("name", "str", REQUIRED, "", "layer name; also the output file stem: letters, digits, `_ - + .` "
                 "and inner spaces, at most 64 characters, not starting with a dot, unique without case, not "
                 "pattern, manifest, assembly, report, calibration or prediction"),
-            Key("material", "str", REQUIRED, "", "material, for labels and the manifest"),
+            Key("material", "str", REQUIRED, "", "material, for labels and the manifest", max_length=MAX_NAME_CHARS),
             Key("thickness_mm", "float", REQUIRED, "mm", "layer thickness", minimum=MIN_FEATURE_MM,
                 maximum=MAX_LENGTH_MM),
             Key("role", "str", REQUIRED, "", "what the layer does", choices=LAYER_ROLES),
@@ -305,17 +322,23 @@ SECTIONS: tuple[Section, ...] = (
         doc="Single-crease cyclic test data that `leaffab build` calibrates the PET creases from "
         "(docs/model.md §7). Optional; paths are relative to the design file.",
         keys=(
-            Key("data", "path", REQUIRED, "", "CSV export of the cyclic test"),
-            Key("width_mm", "float", REQUIRED, "mm", "sample crease width", minimum=0.0, minimum_exclusive=True),
+            Key("data", "path", REQUIRED, "", "CSV export of the cyclic test", max_length=MAX_PATH_BYTES),
+            Key("width_mm", "float", REQUIRED, "mm", "sample crease width", minimum=0.0, minimum_exclusive=True,
+                maximum=MAX_LENGTH_MM),
             Key("flap_length_mm", "float", None, "mm", "flap length a of the fixture", minimum=0.0,
-                minimum_exclusive=True),
+                minimum_exclusive=True, maximum=MAX_LENGTH_MM),
             Key("initial_angle_deg", "float", None, "deg", "fold angle at zero displacement",
                 minimum=0.0, maximum=180.0, minimum_exclusive=True, maximum_exclusive=True),
-            Key("displacement_col", "str", None, "", "name of the displacement column, if not recognised"),
-            Key("force_col", "str", None, "", "name of the force column, if not recognised"),
-            Key("cycle_col", "str", None, "", "name of the cycle column, if not recognised"),
-            Key("angle_col", "str", None, "", "name of the angle column, if not recognised"),
-            Key("moment_col", "str", None, "", "name of the moment column, if not recognised"),
+            Key("displacement_col", "str", None, "", "name of the displacement column, if not recognised",
+                max_length=MAX_COLUMN_NAME_CHARS),
+            Key("force_col", "str", None, "", "name of the force column, if not recognised",
+                max_length=MAX_COLUMN_NAME_CHARS),
+            Key("cycle_col", "str", None, "", "name of the cycle column, if not recognised",
+                max_length=MAX_COLUMN_NAME_CHARS),
+            Key("angle_col", "str", None, "", "name of the angle column, if not recognised",
+                max_length=MAX_COLUMN_NAME_CHARS),
+            Key("moment_col", "str", None, "", "name of the moment column, if not recognised",
+                max_length=MAX_COLUMN_NAME_CHARS),
         ),
     ),
 )
@@ -331,6 +354,8 @@ def _range_text(k: Key) -> str:
         parts.append(("< " if k.maximum_exclusive else "<= ") + f"{k.maximum:g}")
     if k.choices:
         parts.append("one of " + ", ".join(f"`{c}`" for c in k.choices))
+    if k.max_length:
+        parts.append(f"at most {k.max_length:,} {'bytes' if k.kind == 'path' else 'characters'}")
     return "; ".join(parts)
 
 

@@ -4,7 +4,6 @@ calibration (CAL.json ``loss_factor``, or the fit of the CSV) when it has one.""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 
@@ -18,12 +17,19 @@ def calibration_and_loss(args, design):
     if result is not None:
         loss = getattr(result, "loss", None)
         return values, (None if loss is None else loss.value), f"fitted by calibrate ({result.source_file})"
+    from leaffab.errors import LeaffabError
+    from leaffab.prediction.calibrated import read_cal_json
+
     path = Path(args.calibration)
-    try:
-        obj = json.loads(path.read_text(encoding="utf-8"))
-        eta = float(obj["loss_factor"]["value"])
-    except (OSError, ValueError, KeyError, TypeError):
+    loss = read_cal_json(path).get("loss_factor")
+    if loss is None:
         return values, None, None
+    try:
+        eta = float(loss["value"])
+    except (KeyError, TypeError, ValueError, OverflowError):
+        raise LeaffabError(f"{path}: loss_factor: expected {{\"value\": a number in [0, 1)}}") from None
+    if not 0 <= eta < 1:  # nan fails too
+        raise LeaffabError(f"{path}: loss_factor value: must be in [0, 1), got {eta!r}")
     return values, eta, f"CAL.json loss_factor ({path.name})"
 
 

@@ -46,8 +46,9 @@ def from_cal_json(obj: dict, *, where: str) -> CalibrationValues:
         rest = obj["rest_angle"]
         values = (float(kpw["value"]), float(kpw.get("stderr") or 0.0), float(rest["value"]),
                   float(rest.get("stderr") or 0.0))
-    except (KeyError, TypeError, ValueError) as exc:
-        raise LeaffabError(f"{where}: not a leaffab calibration (missing or bad key {exc})") from None
+    except (KeyError, TypeError, ValueError, OverflowError, AttributeError) as exc:
+        why = f"missing key {exc}" if isinstance(exc, KeyError) else "kappa_per_width and rest_angle need finite values"
+        raise LeaffabError(f"{where}: not a leaffab calibration ({why})") from None
     names = ("kappa_per_width.value", "kappa_per_width.stderr", "rest_angle.value", "rest_angle.stderr")
     for key, v in zip(names, values):
         if not math.isfinite(v):
@@ -59,17 +60,32 @@ def from_cal_json(obj: dict, *, where: str) -> CalibrationValues:
     return CalibrationValues(*values, source=str(label))
 
 
+MAX_CAL_JSON_BYTES = 16 * 1024 * 1024
+"""Largest CAL.json read (a 100-cycle calibration with its cycle table is about 60 kB)."""
+
+
+def read_cal_json(path: Path) -> dict:
+    """The JSON object of a CAL.json file; one line naming it when it is no such object (not UTF-8,
+    not JSON, nested too deeply, an integer of thousands of digits)."""
+    try:
+        obj = json.loads(read_input(path, what="calibration file", max_bytes=MAX_CAL_JSON_BYTES).decode("utf-8"))
+    except UnicodeDecodeError:
+        raise LeaffabError(f"{path}: not a JSON calibration file (not UTF-8 text)") from None
+    except RecursionError:
+        raise LeaffabError(f"{path}: not a leaffab calibration (nested too deeply)") from None
+    except ValueError as exc:  # JSONDecodeError, or an integer past Python's 4,300-digit limit
+        raise LeaffabError(f"{path}: not a JSON calibration file: {str(exc)[:120]}") from None
+    if not isinstance(obj, dict):
+        raise LeaffabError(f"{path}: not a leaffab calibration (expected a JSON object)")
+    return obj
+
+
 def load_calibration(path: str | Path, design: Design | None = None) -> CalibrationValues:
     """A calibration from a CAL.json file, or from a test CSV calibrated on the fly with the
     design's ``[calibration]`` fixture values."""
     p = Path(path)
     if p.suffix.lower() == ".json":
-        try:
-            obj = json.loads(read_input(p, what="calibration file").decode("utf-8"))
-        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise LeaffabError(f"{p}: not a JSON calibration file: {exc}") from None
-        if not isinstance(obj, dict):
-            raise LeaffabError(f"{p}: not a leaffab calibration (expected a JSON object)")
+        obj = read_cal_json(p)
         return from_cal_json(obj, where=str(p))
     cal = design.calibration if design is not None else None
     if cal is None:
