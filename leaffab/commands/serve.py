@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import sys
 
 from leaffab.commands import common
@@ -48,5 +49,11 @@ def run(args) -> int:
         import webbrowser
 
         webbrowser.open(url.replace("0.0.0.0", "127.0.0.1"))
-    serve_forever(app, sock)
+    from leaffab.errors import Interrupted
+
+    try:
+        serve_forever(app, sock)
+    except (KeyboardInterrupt, Interrupted) as exc:  # uvicorn stopped on the signal, then raised it again
+        name = "SIGINT" if isinstance(exc, KeyboardInterrupt) else signal.Signals(exc.signum).name
+        print(f"leaffab serve: stopped ({name})", file=sys.stderr)
     return 0

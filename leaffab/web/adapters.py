@@ -31,7 +31,8 @@ LANDSCAPE_POINTS = 401
 FOLD_FRAMES = 61
 """Folded shapes sent per design, evenly in psi over the uniform path; the slider picks one."""
 
-BUILD_TIMEOUT_S = 300
+BUILD_TIMEOUT_S = 120
+"""Longest a build ZIP may take (a build at the work limits takes about 30 s on a small laptop)."""
 
 
 def design_from_document(doc: dict, store: Store):
@@ -63,9 +64,22 @@ def _calibration_key(design, entry: DataFile) -> tuple:
             c.force_col, c.cycle_col, c.angle_col, c.moment_col)
 
 
-def calibration_result(design, entry: DataFile, store: Store):
-    """The design's ``[calibration]`` fitted to the uploaded data (cached by content and fixture)."""
+def calibrate_file(design, path: str, label: str):
+    """The design's ``[calibration]`` fitted to the test data at ``path`` (run in a worker process:
+    :mod:`leaffab.web.worker`); errors name the upload by its ``label``, never the temporary path."""
     from leaffab.calibration import calibrate_design
+
+    try:
+        return calibrate_design(replace(design, calibration=replace(design.calibration, data=Path(path))))
+    except LeaffabError as exc:
+        raise LeaffabError(f"[calibration] data: {str(exc).replace(str(path), label)}") from None
+
+
+async def calibration_result(design, entry: DataFile, store: Store):
+    """The design's ``[calibration]`` fitted to the uploaded data (cached by content and fixture),
+    computed in a worker process with its own memory limit; the temporary copy the reader opens is
+    removed here, whatever happens to the worker."""
+    from leaffab.web.worker import run_isolated
 
     key = _calibration_key(design, entry)
     result = store.calibration(key)
@@ -73,12 +87,21 @@ def calibration_result(design, entry: DataFile, store: Store):
         with tempfile.TemporaryDirectory(prefix="leaffab-serve-") as tmp:
             path = Path(tmp) / entry.name
             path.write_bytes(entry.content)
-            try:
-                result = calibrate_design(replace(design, calibration=replace(design.calibration, data=path)))
-            except LeaffabError as exc:
-                raise LeaffabError(f"[calibration] data: {str(exc).replace(str(path), entry.name)}") from None
+            result = await run_isolated(calibrate_file, design, str(path), entry.name,
+                                        what="[calibration] data: reading the uploaded test data")
         store.keep_calibration(key, result)
     return result
+
+
+def check_upload(content: bytes, label: str) -> None:
+    """The readers' limits and checks (:mod:`leaffab.readers.guard`) on uploaded test data, run in a
+    worker process when the file arrives, so a hostile file is refused at once, at its field."""
+    from leaffab.readers import guard
+
+    try:
+        guard.check(label, content)
+    except LeaffabError as exc:
+        raise LeaffabError(f"[calibration] data: {exc}") from None
 
 
 def pattern_view(pattern, title: str) -> dict:
@@ -152,9 +175,10 @@ def folded_view(pattern, frames: int = FOLD_FRAMES) -> dict:
     }
 
 
-def quick_views(design, entry: DataFile | None, store: Store) -> dict:
+def quick_views(design, entry: DataFile | None, store: Store, result=None) -> dict:
     """What the page redraws first on each change: pattern, landscape, trigger height (the folded
-    shape and the laser layers follow in their own requests)."""
+    shape and the laser layers follow in their own requests). ``result`` is the calibration of the
+    uploaded data (:func:`calibration_result`), when the design has a ``[calibration]``."""
     from leaffab.pattern import pattern_for
 
     pattern = pattern_for(design)
@@ -162,7 +186,6 @@ def quick_views(design, entry: DataFile | None, store: Store) -> dict:
     if design.calibration is not None:
         from leaffab.prediction.calibrated import from_cal_json
 
-        result = calibration_result(design, entry, store)
         values = from_cal_json(result.to_json_dict(), where=entry.name)
         cal = {k: v for k, v in result.to_json_dict().items() if k != "cycles"}
     return {
@@ -203,27 +226,50 @@ def design_toml(design) -> str:
     return dump_design(design)
 
 
-def build_zip(design, entry: DataFile | None) -> bytes:
+async def build_zip(design, entry: DataFile | None, *, budget: int | None = None) -> bytes:
     """A ZIP of exactly what ``leaffab build NAME.toml`` writes, run in a folder holding the
     downloaded NAME.toml (and the test data under its name).
 
     It runs that command in a temporary folder, because the build records the design file as it
     was named on the command line, with its SHA-256 (the report's provenance): only the real
-    command, on the real file, gives the same bytes. The ZIP is deterministic: sorted names, fixed
-    timestamps and permissions.
+    command, on the real file, gives the same bytes. The command runs with a memory limit
+    (``RLIMIT_AS``) and a time limit, and is killed when the request is cancelled (the client left,
+    the server stops). The ZIP is deterministic: sorted names, fixed timestamps and permissions.
     """
+    import asyncio
+
+    from leaffab.web.worker import MEMORY_BUDGET_BYTES
+
     toml_name = design_file_name(design)
+    limit = MEMORY_BUDGET_BYTES + 512 * 1024 * 1024 if budget is None else budget
+
+    def limit_memory():  # in the child, before exec: its own address space, not the server's
+        import resource
+
+        resource.setrlimit(resource.RLIMIT_AS, (limit, resource.getrlimit(resource.RLIMIT_AS)[1]))
+
     with tempfile.TemporaryDirectory(prefix="leaffab-serve-") as tmp:
         folder = Path(tmp)
         (folder / toml_name).write_text(design_toml(design), encoding="utf-8")
         if entry is not None:
             (folder / entry.name).write_bytes(entry.content)
-        env = {k: v for k, v in os.environ.items() if k != "LEAFFAB_DEBUG"}
-        proc = subprocess.run([sys.executable, "-m", "leaffab", "build", toml_name, "-o", "out"], cwd=folder,
-                              capture_output=True, text=True, timeout=BUILD_TIMEOUT_S, env=env, stdin=subprocess.DEVNULL)
+        env = {k: v for k, v in os.environ.items() if k not in ("LEAFFAB_DEBUG", "LEAFFAB_TEST_PAUSE")}
+        proc = await asyncio.create_subprocess_exec(
+            sys.executable, "-m", "leaffab", "build", toml_name, "-o", "out", cwd=folder, env=env,
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, preexec_fn=limit_memory,
+            start_new_session=True)
+        try:
+            _, err = await asyncio.wait_for(proc.communicate(), BUILD_TIMEOUT_S)
+        except BaseException:  # cancelled or timed out: the build goes too
+            if proc.returncode is None:
+                proc.kill()
+                await proc.wait()
+            raise
         if proc.returncode != 0:
-            lines = [ln for ln in proc.stderr.splitlines() if ln.startswith("leaffab: error: ")]
-            msg = lines[-1][len("leaffab: error: "):] if lines else f"leaffab build failed ({proc.returncode})"
+            lines = [ln for ln in err.decode(errors="replace").splitlines() if ln.startswith("leaffab: error: ")]
+            msg = lines[-1][len("leaffab: error: "):] if lines else (
+                f"leaffab build stopped (exit status {proc.returncode}; its memory limit is "
+                f"{limit // (1024 * 1024)} MB)")
             raise LeaffabError(msg)
         return zip_folder(folder / "out")
 

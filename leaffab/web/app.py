@@ -8,7 +8,11 @@ stall the page's other requests.
 
 from __future__ import annotations
 
+import asyncio
 import json
+import math
+import os
+import re
 from pathlib import Path
 
 from starlette.applications import Starlette
@@ -25,6 +29,7 @@ from leaffab.web import adapters
 from leaffab.web.fielderrors import field_error
 from leaffab.web.schema_json import schema_json
 from leaffab.web.store import Store, safe_name
+from leaffab.web.worker import Busy, HeavyGate, run_isolated
 
 MAX_BODY_BYTES = 16 * 1024 * 1024
 """Largest request body: a design is a few kB, a test export a few MB."""
@@ -33,12 +38,39 @@ CSP = ("default-src 'self'; img-src 'self' data: blob:; style-src 'self' 'unsafe
        "connect-src 'self'; object-src 'none'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'")
 
 
-class BodyLimit:
-    """ASGI middleware: refuse a request body over ``limit`` bytes with 413, by its declared length
-    and by what actually arrives (a chunked body declares none)."""
+BODY_BASE_S = 10.0
+"""A request body may take this long, plus one second per :data:`BODY_MIN_RATE` bytes received
+(Apache's RequestReadTimeout default is body=20,MinRate=500): a 16 MB upload on a slow network
+is fine, a body trickled at 1 byte/s is not."""
 
-    def __init__(self, app, limit: int = MAX_BODY_BYTES):
-        self.app, self.limit = app, limit
+BODY_MIN_RATE = 500
+"""Bytes per second a body must keep up after :data:`BODY_BASE_S`."""
+
+MAX_JSON_DEPTH = 32
+"""Deepest nesting of a JSON request (a design document nests 4 deep)."""
+
+MAX_NUMBER_CHARS = 40
+"""Longest number in a JSON request (a float's repr has at most 24 characters)."""
+
+HEAVY_SLOTS = max(1, min(4, os.cpu_count() or 1))
+"""Heavy requests (uploads, calibrations, laser layers, build ZIPs) that run at once, one a core."""
+
+HEAVY_QUEUE = 8
+"""Heavy requests that may wait for a slot; beyond them the answer is 503 "busy"."""
+
+
+def _error_body(message: str) -> dict:
+    return {"errors": [{"message": message, "section": None, "key": None, "index": None}]}
+
+
+class BodyGuard:
+    """ASGI middleware: refuse a request body over ``limit`` bytes with 413, by its declared length
+    and by what actually arrives (a chunked body declares none), and one that arrives slower than
+    :data:`BODY_BASE_S` plus :data:`BODY_MIN_RATE` with 408."""
+
+    def __init__(self, app, limit: int = MAX_BODY_BYTES, base_s: float = BODY_BASE_S,
+                 min_rate: float = BODY_MIN_RATE):
+        self.app, self.limit, self.base_s, self.min_rate = app, limit, base_s, min_rate
 
     async def __call__(self, scope, receive, send):
         if scope["type"] != "http":
@@ -47,29 +79,54 @@ class BodyLimit:
             if name == b"content-length" and (not value.isdigit() or int(value) > self.limit):
                 return await _too_large(self.limit)(scope, receive, send)
         seen = 0
+        start = asyncio.get_running_loop().time()
+        started = False
 
-        async def limited():
+        async def guarded():
             nonlocal seen
-            message = await receive()
+            left = start + self.base_s + seen / self.min_rate - asyncio.get_running_loop().time()
+            try:
+                message = await asyncio.wait_for(receive(), max(left, 0.001))
+            except asyncio.TimeoutError:
+                raise _BodyTooSlow from None
             if message["type"] == "http.request":
                 seen += len(message.get("body", b""))
                 if seen > self.limit:
                     raise _BodyTooLarge
             return message
 
+        async def tracking(message):
+            nonlocal started
+            started = started or message["type"] == "http.response.start"
+            await send(message)
+
         try:
-            await self.app(scope, limited, send)
+            await self.app(scope, guarded, tracking)
         except _BodyTooLarge:
-            await _too_large(self.limit)(scope, receive, send)
+            if not started:
+                await _too_large(self.limit)(scope, receive, send)
+        except _BodyTooSlow:
+            if not started:
+                await JSONResponse(_error_body(f"the request body came too slowly (less than {self.min_rate:g} "
+                                               "bytes per second)"), status_code=408,
+                                   headers={"connection": "close"})(scope, receive, send)
 
 
 class _BodyTooLarge(Exception):
     pass
 
 
+class _BodyTooSlow(Exception):
+    pass
+
+
 def _too_large(limit: int) -> Response:
-    return JSONResponse({"errors": [{"message": f"request body over {limit // (1024 * 1024)} MB", "section": None,
-                                     "key": None, "index": None}]}, status_code=413)
+    return JSONResponse(_error_body(f"request body over {limit // (1024 * 1024)} MB"), status_code=413)
+
+
+class BadRequest(LeaffabError):
+    """A request body that is no design document at all (not JSON, nested or sized beyond the
+    limits): answered 400, not as a field error."""
 
 
 class SecurityHeaders:
@@ -96,28 +153,79 @@ def _errors(exc: LeaffabError, status: int = 200) -> JSONResponse:
     return JSONResponse({"errors": [field_error(str(exc)).to_json_dict()]}, status_code=status)
 
 
-async def _json_body(request: Request) -> dict:
+def _bounded_number(text: str):
+    if len(text) > MAX_NUMBER_CHARS:
+        raise BadRequest(f"a number of {len(text):,} characters; at most {MAX_NUMBER_CHARS} are read")
+    return text
+
+
+def _depth(raw: bytes) -> int:
+    """Deepest nesting of ``[`` and ``{`` outside JSON strings; linear (a cheap count first)."""
+    if raw.count(b"[") + raw.count(b"{") <= MAX_JSON_DEPTH:
+        return 0
+    depth = deepest = 0
+    for m in re.finditer(rb'[\[\]{}]|"(?:[^"\\]|\\.)*"', raw):
+        ch = m.group(0)
+        if ch in (b"[", b"{"):
+            depth += 1
+            deepest = max(deepest, depth)
+        elif ch in (b"]", b"}"):
+            depth -= 1
+    return deepest
+
+
+def parse_json(raw: bytes) -> dict:
+    """A request's JSON object, or :class:`BadRequest` (400): not JSON, nested deeper than
+    :data:`MAX_JSON_DEPTH`, a number longer than :data:`MAX_NUMBER_CHARS` or not finite."""
+    depth = _depth(raw)
+    if depth > MAX_JSON_DEPTH:
+        raise BadRequest(f"the request nests {depth:,} deep; a design document nests at most {MAX_JSON_DEPTH}")
+
+    def number(text: str, kind=float):
+        value = kind(_bounded_number(text))
+        if kind is float and not math.isfinite(value):
+            raise BadRequest(f"the number {text} is not finite")
+        return value
+
+    def constant(text: str):
+        raise BadRequest(f"{text} is not a number JSON allows")
+
     try:
-        doc = json.loads(await request.body())
-    except (ValueError, UnicodeDecodeError):
-        raise LeaffabError("the request is not JSON") from None
+        doc = json.loads(raw, parse_int=lambda t: number(t, int), parse_float=number, parse_constant=constant)
+    except (ValueError, UnicodeDecodeError, RecursionError) as exc:
+        if isinstance(exc, BadRequest):
+            raise
+        raise BadRequest("the request is not JSON") from None
     if not isinstance(doc, dict):
-        raise LeaffabError("expected a JSON object")
+        raise BadRequest("expected a JSON object")
     return doc
 
 
-def create_app(design_path: Path | None = None, *, allowed_hosts=("127.0.0.1", "localhost")) -> Starlette:
-    """The app for one server; ``design_path`` is the design the page opens with."""
+async def _json_body(request: Request) -> dict:
+    return parse_json(await request.body())
+
+
+def create_app(design_path: Path | None = None, *, allowed_hosts=("127.0.0.1", "localhost"),
+               heavy_slots: int = HEAVY_SLOTS, heavy_queue: int = HEAVY_QUEUE, body_base_s: float = BODY_BASE_S
+               ) -> Starlette:
+    """The app for one server; ``design_path`` is the design the page opens with. ``heavy_slots``
+    and ``heavy_queue`` size the gate of heavy requests; ``body_base_s`` the body timeout."""
     store = Store()
     initial = adapters.initial_state(design_path, store)
     static = Path(__file__).resolve().parent / "static"
+    gate = HeavyGate(heavy_slots, heavy_queue)
 
     def guarded(work):
         async def endpoint(request: Request):
             try:
                 return await work(request)
+            except BadRequest as exc:
+                return _errors(exc, 400)
             except LeaffabError as exc:
                 return _errors(exc)
+            except Busy:
+                return JSONResponse(_error_body("the server is busy with other builds and uploads; try again in a "
+                                                "moment"), status_code=503, headers={"retry-after": "5"})
         return endpoint
 
     async def index(request: Request):
@@ -134,7 +242,13 @@ def create_app(design_path: Path | None = None, *, allowed_hosts=("127.0.0.1", "
 
     async def views(request: Request):
         design, entry = await design_of(request)
-        return JSONResponse(await run_in_threadpool(adapters.quick_views, design, entry, store))
+        result = None
+        if design.calibration is not None:
+            result = store.calibration(adapters._calibration_key(design, entry))
+            if result is None:
+                async with gate:
+                    result = await adapters.calibration_result(design, entry, store)
+        return JSONResponse(await run_in_threadpool(adapters.quick_views, design, entry, store, result))
 
     async def folded(request: Request):
         design, _ = await design_of(request)
@@ -142,7 +256,8 @@ def create_app(design_path: Path | None = None, *, allowed_hosts=("127.0.0.1", "
 
     async def layers(request: Request):
         design, _ = await design_of(request)
-        return JSONResponse(await run_in_threadpool(adapters.layer_views, design))
+        async with gate:
+            return JSONResponse(await run_isolated(adapters.layer_views, design, what="laser layers"))
 
     async def design_toml(request: Request):
         design, _ = await design_of(request)
@@ -152,21 +267,27 @@ def create_app(design_path: Path | None = None, *, allowed_hosts=("127.0.0.1", "
 
     async def build_zip(request: Request):
         design, entry = await design_of(request)
-        data = await run_in_threadpool(adapters.build_zip, design, entry)
+        async with gate:
+            data = await adapters.build_zip(design, entry)
         name = adapters.design_file_name(design)[: -len(".toml")] + "-build.zip"
         return Response(data, media_type="application/zip",
                         headers={"content-disposition": f'attachment; filename="{name}"'})
 
     async def upload_design(request: Request):
         label = request.query_params.get("name", "design.toml")
-        doc = await run_in_threadpool(adapters.parse_design_upload, await request.body(), label)
+        content = await request.body()
+        async with gate:
+            doc = await run_isolated(adapters.parse_design_upload, content, label, what="the uploaded design file")
         return JSONResponse({"design": doc, "data_name": (doc.get("calibration") or {}).get("data")})
 
     async def upload_data(request: Request):
         content = await request.body()
         if not content:
             raise LeaffabError("[calibration] data: the uploaded file is empty")
-        entry = store.add(safe_name(request.query_params.get("name", "data.csv")), content)
+        name = safe_name(request.query_params.get("name", "data.csv"))
+        async with gate:
+            await run_isolated(adapters.check_upload, content, name, what="[calibration] data: the uploaded file")
+        entry = store.add(name, content)
         return JSONResponse({"data_id": store.key(entry), "data_name": entry.name, "bytes": len(content)})
 
     routes = [
@@ -183,7 +304,7 @@ def create_app(design_path: Path | None = None, *, allowed_hosts=("127.0.0.1", "
         Mount("/static", StaticFiles(directory=static), name="static"),
     ]
     middleware = [
-        Middleware(BodyLimit),
+        Middleware(BodyGuard, base_s=body_base_s),
         Middleware(SecurityHeaders),
         # A page elsewhere cannot reach this server through a rebound DNS name.
         Middleware(TrustedHostMiddleware, allowed_hosts=list(allowed_hosts)),
