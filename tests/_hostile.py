@@ -231,3 +231,37 @@ def many_drops(folder: Path) -> Path:
         fh.write("height_mm,outcome\n")
         fh.write("300,grasp\n" * 1_000_000)
     return path
+
+
+_LAUNCHER = r"""
+import json, os, subprocess, sys, time
+t0 = time.monotonic()
+p = subprocess.Popen(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL)
+err = p.stderr.read()
+_, status, ru = os.wait4(p.pid, 0)
+sys.stdout.write(json.dumps({"code": os.waitstatus_to_exitcode(status), "rss_mb": ru.ru_maxrss / 1024,
+                             "cpu_s": ru.ru_utime + ru.ru_stime, "wall_s": time.monotonic() - t0,
+                             "err": err.decode(errors="replace")}))
+"""
+
+
+def run_measured(args, *, timeout: float = 60.0) -> dict:
+    """Run ``python -m leaffab ARGS`` and return its exit code, stderr, wall and CPU seconds and peak
+    RSS. The command is started by a small launcher process: Linux counts a parent's resident memory
+    at fork into its child's peak (``ru_maxrss``), so a child of the test process itself would seem
+    as large as pytest; the launcher's child starts from the launcher's few MB."""
+    import json
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-c", _LAUNCHER, sys.executable, "-m", "leaffab", *map(str, args)],
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        out, _ = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        raise AssertionError(f"leaffab {args[0]} ran past {timeout} s") from None
+    return json.loads(out)

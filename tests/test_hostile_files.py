@@ -2,14 +2,11 @@
 bombs, far cells, declared and repeated dimensions, too many shared strings, encrypted workbooks,
 HTML saved as .xls, and text files with too many rows, cells or characters on a line. Each case runs
 ``leaffab inspect`` (and the heavier ones ``calibrate``) in a subprocess whose peak memory is read
-back from the kernel (``os.wait4``); the time budget of a case is its subprocess timeout, and
+back from the kernel (``os.wait4`` in a small launcher); the time budget of a case is its subprocess timeout, and
 ``benchmarks/bench_hostile.py`` prints the measured times."""
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 import time
 
 import pytest
@@ -24,24 +21,9 @@ THEORY = template_path("theory-identical-kappa")
 
 
 def run_measured(*args, timeout=BUDGET_S):
-    """(exit status, stderr, peak RSS in MB, seconds) of ``leaffab ARGS``."""
-    t0 = time.monotonic()
-    proc = subprocess.Popen([sys.executable, "-m", "leaffab", *map(str, args)], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, stdin=subprocess.DEVNULL)
-    deadline = t0 + timeout
-    while True:
-        pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
-        if pid:
-            break
-        if time.monotonic() > deadline:
-            proc.kill()
-            os.wait4(proc.pid, 0)
-            raise AssertionError(f"leaffab {args[0]} ran past {timeout} s")
-        time.sleep(0.01)
-    err = proc.stderr.read().decode()
-    proc.stderr.close()
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    return proc.returncode, err, usage.ru_maxrss / 1024, time.monotonic() - t0
+    """(exit status, stderr, peak RSS in MB, seconds) of ``leaffab ARGS`` (see _hostile.run_measured)."""
+    r = h.run_measured(args, timeout=timeout)
+    return r["code"], r["err"], r["rss_mb"], r["wall_s"]
 
 
 CASES = {
@@ -55,7 +37,7 @@ CASES = {
     "encrypted xls": (h.encrypted_xls, "password-protected (encrypted) workbook"),
     "encrypted xlsx": (h.encrypted_xlsx, "password-protected (encrypted) workbook"),
     "html saved as xls": (h.html_as_xls, "an HTML page"),
-    "wide ragged csv": (h.wide_ragged_csv, "more than the limit of 6,000,000"),
+    "wide ragged csv": (h.wide_ragged_csv, "more than the limit of 3,000,000"),
     "four million rows": (h.many_rows_csv, "4,000,001 lines, more than the limit"),
     "one very long line": (h.long_line, "line 2 is 50,000,002 characters long"),
     "one huge quoted cell": (h.huge_quoted_cell, "an unclosed quote?"),

@@ -32,14 +32,15 @@ import zlib
 
 from leaffab.errors import LeaffabError
 
-MAX_TEXT_ROWS = 1_000_000
-"""Lines of a text export: a 200,000-row test is 200,001 lines; a million lines read in about 5 s."""
+MAX_TEXT_ROWS = 500_000
+"""Lines of a text export: a 200,000-row test is 200,001 lines (an hour and a half at 100 Hz fits);
+a CSV of 499,000 rows of six columns peaks near 300 MB (benchmarks/bench_hostile.py)."""
 
 MAX_LINE_BYTES = 65_536
 """Longest line of a text export (a header of 1,000 named columns is about 30 kB)."""
 
-MAX_TEXT_CELLS = 6_000_000
-"""Cells of a text export, bounded above by its delimiters: 1,000,000 rows of 6 columns."""
+MAX_TEXT_CELLS = 3_000_000
+"""Cells of a text export, bounded above by its delimiters: 500,000 rows of 6 columns."""
 
 MAX_SHEET_CELLS = 3_000_000
 """Cells of one sheet as the workbook library lays it out (rows x columns from A1): 500,000 rows
