@@ -161,7 +161,27 @@ def test_a_hostile_workbook_upload_is_refused_at_its_field_and_the_server_keeps_
         assert (err["section"], err["key"]) == ("calibration", "data"), err
         assert "leaffab-serve-" not in err["message"] and str(tmp_path) not in err["message"]
     assert client.get("/api/schema").status_code == 200
-    assert not [p for p in os.listdir(os.environ.get("TMPDIR", "/tmp")) if p.startswith("leaffab-serve-x")]
+
+
+def test_the_temporary_copy_of_an_upload_goes_even_when_its_worker_dies(tmp_path, monkeypatch):
+    import tempfile
+
+    from leaffab.design import load_design
+    from leaffab.resources import template_path
+    from leaffab.web import adapters, worker
+    from leaffab.web.store import Store
+
+    async def dies(*args, what, **kw):
+        raise LeaffabError(f"{what}: the work stopped (signal 6)")
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    monkeypatch.setattr(worker, "run_isolated", dies)
+    store = Store()
+    entry = store.add("data.csv", b"Extension (mm),Load (N)\n1,2\n")
+    design = load_design(template_path("paper-prototype"))
+    with pytest.raises(LeaffabError, match="signal 6"):
+        asyncio.run(adapters.calibration_result(design, entry, store))
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_a_worker_that_runs_out_of_memory_aborts_or_hangs_is_one_message_and_the_server_lives():

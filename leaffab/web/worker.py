@@ -30,7 +30,11 @@ TIMEOUT_S = 120.0
 """Longest a job may run (a build at the work limits takes about 30 s on a small laptop)."""
 
 PRELOAD = ["leaffab.readers.reading", "leaffab.readers.guard", "leaffab.calibration", "leaffab.fabrication.cutset",
-           "leaffab.design", "numpy", "python_calamine", "olefile"]
+           "leaffab.fabrication.plan", "leaffab.fabrication.assembly", "leaffab.fabrication.layout",
+           "leaffab.fabrication.manifest", "leaffab.writers.svg", "leaffab.energy.landscape", "leaffab.pattern",
+           "leaffab.design", "leaffab.web.adapters", "numpy", "scipy.optimize", "shapely", "svgwrite",
+           "python_calamine", "olefile", "charset_normalizer"]
+"""Modules the fork server imports once, so that a job's child does not import them again."""
 
 _context_lock = threading.Lock()
 _context: list = []
