@@ -17,7 +17,10 @@ def _record_early_signals():
     import sys
 
     argv0 = sys.argv[0] if getattr(sys, "argv", None) else ""
-    if argv0 != "-m" and not argv0.replace("\\", "/").rsplit("/", 1)[-1].startswith("leaffab"):
+    orig = list(getattr(sys, "orig_argv", ()))
+    as_module = argv0 == "-m" and "-m" in orig and orig[orig.index("-m") + 1:][:1] in (["leaffab"], ["leaffab.__main__"])
+    as_script = argv0.replace("\\", "/").rsplit("/", 1)[-1] in ("leaffab", "leaffab.exe", "leaffab-script.py")
+    if not (as_module or as_script):  # a program that uses leaffab as a library keeps its own handlers
         return None
     import signal
 
