@@ -157,10 +157,11 @@ def _signal_of(exc: BaseException) -> int | None:
 
 def _run(argv: list[str] | None) -> int:
     from leaffab import atomic
-    from leaffab.inputfiles import run_inputs
 
     atomic.reset_run_state()
     try:
+        from leaffab.inputfiles import run_inputs
+
         if sys.stdout is None:
             raise LeaffabError("standard output is closed; give leaffab one (>/dev/null discards what it prints)")
         parser = build_parser()
@@ -219,22 +220,27 @@ def _run(argv: list[str] | None) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``leaffab`` console script; returns the exit status."""
     previous_disable = logging.root.manager.disable
-    with warnings.catch_warnings(), _signals_as_exceptions():
-        if not os.environ.get("LEAFFAB_DEBUG"):
-            warnings.simplefilter("ignore")
-            logging.disable(logging.WARNING)
-        try:
-            import leaffab
+    try:
+        with warnings.catch_warnings(), _signals_as_exceptions():
+            if not os.environ.get("LEAFFAB_DEBUG"):
+                warnings.simplefilter("ignore")
+                logging.disable(logging.WARNING)
+            try:
+                import leaffab
 
-            if leaffab.EARLY_SIGNALS:  # stopped while starting: nothing was done
-                from leaffab import atomic
+                if leaffab.EARLY_SIGNALS:  # stopped while starting: nothing was done
+                    from leaffab import atomic
 
-                atomic.reset_run_state()
-                print(_interrupted(leaffab.EARLY_SIGNALS[0]), file=sys.stderr)
-                return 128 + leaffab.EARLY_SIGNALS[0]
-            return _run(argv)
-        finally:
-            logging.disable(previous_disable)
+                    atomic.reset_run_state()
+                    print(_interrupted(leaffab.EARLY_SIGNALS[0]), file=sys.stderr)
+                    return 128 + leaffab.EARLY_SIGNALS[0]
+                return _run(argv)
+            finally:
+                logging.disable(previous_disable)
+    except (KeyboardInterrupt, Interrupted) as exc:  # between the handlers' installation and _run's own try
+        signum = _signal_of(exc)
+        print(_interrupted(signum), file=sys.stderr)
+        return 128 + signum
 
 
 if __name__ == "__main__":
