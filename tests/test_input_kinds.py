@@ -116,7 +116,9 @@ def test_a_closed_standard_output_is_refused_before_any_work(tmp_path):
 def test_a_signal_at_any_moment_of_start_up_is_one_line_and_no_traceback(tmp_path, sig, count):
     # From leaffab's first line on (the interpreter's own start-up before it is Python's, not
     # leaffab's): signals at delays spread over the first 0.3 s, and at the very start.
-    for i, delay in enumerate([0.0, 0.001, 0.003, 0.006, 0.01, 0.02, 0.04, 0.07, 0.1, 0.15, 0.2, 0.3]):
+    delays = [0.0, 0.001, 0.002, 0.003, 0.005, 0.007, 0.01, 0.015, 0.02, 0.03, 0.04, 0.055, 0.07, 0.085, 0.1,
+              0.125, 0.15, 0.175, 0.2, 0.25, 0.3]
+    for i, delay in enumerate(delays):
         started = tmp_path / f"started-{i}"
         out = tmp_path / f"p{i}.fold"
         proc = subprocess.Popen([sys.executable, "-m", "leaffab", "pattern", str(THEORY), "-o", str(out)],
