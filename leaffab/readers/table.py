@@ -24,9 +24,11 @@ import numpy as np
 from leaffab.readers import units
 from leaffab.readers.text import NUMBER, Plain, bulk_numbers
 
-_LABEL = re.compile(r"^\s*(\d+)\s*[-_:. ]\s*\D")
+# Both linear in the cell's length: no two stars over the same characters (``\s*\D`` matches
+# exactly what ``\D`` does, and the optional "No." takes its own blanks).
+_LABEL = re.compile(r"^\s*(\d+)\s*[-_:. ]\D")
 _SPECIMEN = re.compile(r"(specimen|sample|probe|próbka|probka|éprouvette|eprouvette|probeta|provino|试样|样品|試験片)"
-                       r"\s*(?:no\.?|nr\.?|n°|#)?\s*(\d+)", re.IGNORECASE)
+                       r"\s*(?:(?:no\.?|nr\.?|n°|#)\s*)?(\d+)", re.IGNORECASE)
 _BLANK, _TEXT, _DATA = 0, 1, 2
 
 
