@@ -112,9 +112,49 @@ def _raise_for(signum: int) -> None:
     raise Interrupted(signum)
 
 
+REDELIVER_S = 0.005
+"""Delay before a signal whose exception Python swallowed is raised again (:func:`on_unraisable`)."""
+
+
+def on_unraisable(unraisable) -> bool:
+    """Take back a signal whose exception landed where Python cannot raise it (a weakref callback
+    such as importlib's module-lock cleanup, run at every import, or a ``__del__``): Python would
+    print "Exception ignored in ..." with a traceback and go on as if no signal had come. The
+    signal is kept and raised again :data:`REDELIVER_S` later by SIGALRM (:func:`on_alarm`), in
+    ordinary code. True when ``unraisable`` was such a signal (the caller's hook then prints
+    nothing)."""
+    exc = unraisable.exc_value
+    if isinstance(exc, KeyboardInterrupt):
+        signum = signal.SIGINT
+    elif isinstance(exc, Interrupted):
+        signum = exc.signum
+    else:
+        return False
+    _held["lost"] = signum
+    signal.setitimer(signal.ITIMER_REAL, REDELIVER_S)
+    return True
+
+
+def on_alarm(signum: int, frame=None) -> None:
+    """SIGALRM handler the CLI installs with :func:`on_unraisable`: raise the signal kept there."""
+    lost = _held.pop("lost", None)
+    if lost is not None:
+        on_signal(lost, frame)
+
+
+def take_lost_signal() -> int | None:
+    """The signal :func:`on_unraisable` kept and that was not raised again yet (the run ended
+    first), or None; its pending SIGALRM is cancelled."""
+    lost = _held.pop("lost", None)
+    if lost is not None:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+    return lost
+
+
 def reset_run_state() -> None:
     """Forget the signals and publishes of an earlier in-process run (the CLI calls it first)."""
     _held.update(active=0, pending=None, signalled=None, published=[])
+    _held.pop("lost", None)
 
 
 def run_state() -> tuple[int | None, tuple[str, ...]]:

@@ -72,7 +72,7 @@ def _signals_as_exceptions():
     """SIGINT raises KeyboardInterrupt and SIGTERM and SIGHUP :class:`Interrupted` for the
     duration, held while outputs are being moved into place (:func:`leaffab.atomic.on_signal`);
     the previous handlers are restored after, for in-process callers."""
-    from leaffab.atomic import on_signal
+    from leaffab.atomic import on_alarm, on_signal, on_unraisable, take_lost_signal
 
     saved = {}
     try:
@@ -80,13 +80,27 @@ def _signals_as_exceptions():
             sig = getattr(signal, name, None)
             if sig is not None:
                 saved[sig] = signal.signal(sig, on_signal)
+        # A signal that lands in a weakref callback (every import runs one) is swallowed by Python:
+        # leaffab.atomic.on_unraisable takes it back and SIGALRM raises it again in ordinary code.
+        saved[signal.SIGALRM] = signal.signal(signal.SIGALRM, on_alarm)
     except ValueError:  # not the main thread: leave signals alone
         pass
+    previous_hook = sys.unraisablehook
+
+    def unraisable(u) -> None:
+        if not (signal.SIGALRM in saved and on_unraisable(u)):
+            previous_hook(u)
+
+    sys.unraisablehook = unraisable
     try:
         yield
     finally:
+        lost = take_lost_signal() if signal.SIGALRM in saved else None
+        sys.unraisablehook = previous_hook
         for sig, handler in saved.items():
             signal.signal(sig, handler)
+        if lost is not None:  # the run ended before the signal could be raised again: it still counts
+            raise KeyboardInterrupt if lost == signal.SIGINT else Interrupted(lost)
 
 
 def _silence_stdout() -> None:

@@ -142,3 +142,48 @@ def test_a_signal_at_any_moment_of_start_up_is_one_line_and_no_traceback(tmp_pat
         assert len(lines) == 1 and lines[0].startswith(f"leaffab: interrupted ({signal.Signals(sig).name})"), err
         assert out.is_file() == ("after this run's outputs were published" in lines[0]), (delay, err)
         assert not [q for q in tmp_path.iterdir() if q.name.startswith(".leaffab")], (delay, err)
+
+
+_SWALLOWED = """
+import sys, time, weakref
+from leaffab import atomic, cli
+import leaffab.commands.pattern as command
+
+real = command.run
+
+
+def run(args):
+    class Thing:
+        pass
+
+    thing = Thing()
+    # the signal's handler runs inside a weakref callback (as in importlib's module-lock cleanup,
+    # which every import runs), where Python cannot raise its exception
+    ref = weakref.ref(thing, lambda _: atomic.on_signal({sig}))
+    del thing
+    if {more_work}:
+        time.sleep(20)
+        return real(args)
+    return 0
+
+
+command.run = run
+raise SystemExit(cli.main(sys.argv[1:]))
+"""
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.parametrize("more_work", [True, False], ids=["work-goes-on", "run-ends-at-once"])
+def test_a_signal_python_swallows_in_a_weakref_callback_still_stops_the_run_in_one_line(tmp_path, sig, more_work):
+    # Python prints "Exception ignored in ..." with a traceback for an exception raised in a weakref
+    # callback, and goes on as if no signal had come; the run must stop all the same, before its
+    # outputs are written (or at its end, when it ends first).
+    out = tmp_path / "p.fold"
+    r = subprocess.run([sys.executable, "-c", _SWALLOWED.format(sig=int(sig), more_work=more_work), "pattern",
+                        str(THEORY), "-o", str(out)], capture_output=True, text=True, timeout=120,
+                       stdin=subprocess.DEVNULL)
+    name = signal.Signals(sig).name
+    assert r.stderr.strip().splitlines() == [f"leaffab: interrupted ({name}); nothing was published, the files are "
+                                             "as they were before this run"], r.stderr
+    assert r.returncode == 128 + sig
+    assert not out.exists()
