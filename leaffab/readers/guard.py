@@ -34,7 +34,8 @@ from leaffab.errors import LeaffabError
 
 MAX_TEXT_ROWS = 500_000
 """Lines of a text export: a 200,000-row test is 200,001 lines (an hour and a half at 100 Hz fits);
-a CSV of 499,000 rows of six columns peaks near 300 MB (benchmarks/bench_hostile.py)."""
+a CSV of 499,000 rows of six columns peaks near 470 MB with the readers of today, under the
+500 MB target (benchmarks/bench_hostile.py)."""
 
 MAX_LINE_BYTES = 65_536
 """Longest line of a text export (a header of 1,000 named columns is about 30 kB)."""
