@@ -61,7 +61,7 @@ def test_masses_take_grams_or_a_unit_and_a_bare_kilogram_value_gets_the_hint(run
 @pytest.mark.parametrize("args, says", [
     (("drop", PROTOTYPE, "--height", "360g"), "'g' is not a unit of length"),
     (("drop", PROTOTYPE, "--height", "360 furlongs"), "--height"),
-    (("drop", PROTOTYPE, "--height", "20m"), "<= 10000 mm, got 20000 mm"),
+    (("drop", PROTOTYPE, "--height", "20m"), "<= 10000 mm, got 20000.0 mm"),
     (("predict", PROTOTYPE, "--ball-mass", "3mm"), "'mm' is not a unit of mass"),
     (("predict", PROTOTYPE, "--ball-mass", "2t"), "<= 1e+06 g"),
     (("cut", PROTOTYPE, "-o", "x", "--kerf", "-0.1mm"), "--kerf"),

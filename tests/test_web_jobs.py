@@ -152,3 +152,44 @@ def test_the_views_show_one_delta_e_g_the_calibrated_one(client, initial):
     assert v["landscape"]["delta_E_g_J"] == pytest.approx(v["prediction"]["delta_E_g_J"], rel=1e-9)
     r = subprocess.run([sys.executable, "-m", "leaffab", "predict", "--json"], capture_output=True, text=True, check=True)
     assert v["prediction"]["delta_E_g_J"] == pytest.approx(json.loads(r.stdout)["delta_E_g_J"], rel=1e-12)
+
+
+def test_a_running_job_holds_a_heavy_work_slot_and_a_stopping_server_ends_its_build(initial, tmp_path, monkeypatch):
+    import tempfile
+
+    import httpx
+
+    from leaffab.web.server import serve_in_thread
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # where the build ZIP's folder goes
+    srv = serve_in_thread(heavy_slots=1, heavy_queue=0)
+    jobs = srv._server.config.app.state.jobs
+    try:
+        with httpx.Client(base_url=srv.url, timeout=60) as c:
+            start = c.post("/api/jobs/build.zip", json=initial).json()
+            end = time.monotonic() + 300
+            while not c.get(f"/api/jobs/{start['job']}").json()["stage"].startswith("build 2/"):
+                assert time.monotonic() < end
+                time.sleep(0.1)
+            assert [p.name.startswith("leaffab-serve-") for p in tmp_path.iterdir()] == [True]
+            # the build holds the one slot for its whole run, not only for its request
+            busy = c.post("/api/layers", json=initial)
+            assert busy.status_code == 503 and "busy" in busy.json()["errors"][0]["message"]
+            assert c.post("/api/jobs/window", json=initial).status_code == 503
+    finally:
+        srv.stop()
+    assert jobs.get(start["job"]).status()["state"] == "cancelled"
+    assert list(tmp_path.iterdir()) == []  # the build was killed and its folder removed
+
+
+def test_a_finished_job_gives_its_slot_back(initial):
+    with TestClient(create_app(heavy_slots=1, heavy_queue=0), base_url="http://127.0.0.1") as c:
+        doc = copy.deepcopy(initial)
+        first = c.post("/api/jobs/window", json=doc).json()
+        done, _ = poll(c, first["job"])
+        assert done["state"] == "done", done
+        end = time.monotonic() + 10
+        while (r := c.post("/api/layers", json=doc)).status_code == 503:  # the release reaches the loop soon after
+            assert time.monotonic() < end, r.json()
+            time.sleep(0.05)
+        assert r.status_code == 200 and "layers" in r.json()

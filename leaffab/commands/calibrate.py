@@ -53,16 +53,14 @@ def add_role_flags(p) -> None:
 
 
 def _widths(text: str) -> tuple[float, ...]:
-    from leaffab.errors import LeaffabError
-
+    """One width or one per file, each in the range of [calibration] width_mm (the schema's one
+    declaration), in mm or with its unit (:func:`leaffab.commands.quantities.lengths`)."""
     from leaffab.commands.quantities import lengths, schema_range
+    from leaffab.errors import LeaffabError
 
     if not text.strip(","):
         raise LeaffabError("--width: give the sample width in mm")
-    out = lengths(text, schema_range("calibration", "width_mm"), "[calibration] width_mm", "--width")
-    if not out:
-        raise LeaffabError("--width: give the sample width in mm")
-    return out
+    return lengths(text, schema_range("calibration", "width_mm"), "[calibration] width_mm", "--width")
 
 
 def common_reading_flags(p) -> None:

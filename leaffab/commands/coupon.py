@@ -41,8 +41,10 @@ def _gaps(text: str | None, design) -> tuple[float, ...]:
     if text is None:
         return (float(design.pet.gap_mm),)
     from leaffab.commands.quantities import lengths, schema_range
+    from leaffab.limits import check_coupon_gaps
 
-    return lengths(text, schema_range("pet", "gap_mm"), "a bridge length g", "--gaps")
+    check_coupon_gaps(len([t for t in text.split(",") if t.strip()]))  # before reading 2,000 of them
+    return lengths(text, schema_range("pet", "gap_mm"), "[pet] gap_mm", "--gaps")
 
 
 def run(args) -> int:
@@ -86,6 +88,6 @@ def run(args) -> int:
                              merged=merged, spring=role_spring(design, cs.role))
     outdir = Path(args.output)
     for path in atomic.write_many({outdir / name: data for name, data in sorted(outputs.items())},
-                                  protect=common.inputs(args)):
+                                  protect=common.inputs(args, design)):
         print(path)
     return 0

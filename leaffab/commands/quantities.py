@@ -102,10 +102,11 @@ class Range:
             return False
         return True
 
-    def text(self) -> str:
-        lo = "" if self.minimum is None else ("> " if self.minimum_exclusive else ">= ") + f"{self.minimum:g}"
-        hi = "" if self.maximum is None else ("< " if self.maximum_exclusive else "<= ") + f"{self.maximum:g}"
-        return " and ".join(x for x in (lo, hi) if x) + f" {self.unit}"
+    def broken(self, v: float) -> str:
+        """The bound ``v`` breaks, as the design loader words it (``>= 0.001 g``)."""
+        if self.minimum is not None and (v < self.minimum or (self.minimum_exclusive and v == self.minimum)):
+            return ("> " if self.minimum_exclusive else ">= ") + f"{self.minimum:g} {self.unit}"
+        return ("< " if self.maximum_exclusive else "<= ") + f"{self.maximum:g} {self.unit}"
 
 
 def did_you_mean(number: float, rng: Range) -> str | None:
@@ -132,7 +133,8 @@ def check(text: str, rng: Range, what: str) -> float:
                                f"write {value:g}{rng.unit} if you mean {value:g} {rng.unit}"))
     if not rng.holds(value):
         hint = did_you_mean(value, rng) if not written else None
-        raise QuantityError(f"{what} must be {rng.text()}, got {value:g} {rng.unit}"
+        # the value as given (repr: "got 10" is never printed for 10.000001), as the loader shows it
+        raise QuantityError(f"must be {rng.broken(value)}, got {value!r} {rng.unit} (the range of {what})"
                             + (f"; {hint}" if hint else ""))
     return value
 
@@ -207,5 +209,6 @@ def lengths(text: str, rng: Range, what: str, flag: str) -> tuple[float, ...]:
         try:
             out.append(check(t, rng, what))
         except QuantityError as exc:
-            raise LeaffabError(f"{flag} {text}: {t.strip()}: {exc}") from None
+            item = "" if str(exc).startswith("must be ") else f"{t.strip()}: "  # a range message names the value
+            raise LeaffabError(f"{flag} {text}: {item}{exc}") from None
     return tuple(out)

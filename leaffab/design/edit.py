@@ -62,7 +62,7 @@ def edited_design_files(design, values: dict[str, dict[str, Any]], *, destinatio
 
     from leaffab.design.loader import design_from_dict, dump_design, parse_toml
     from leaffab.design.template import data_path_for
-    from leaffab.inputfiles import read_input
+    from leaffab.inputfiles import not_inputs, read_input
 
     destination = Path(destination)
     values = {k: dict(v) for k, v in values.items()}
@@ -77,5 +77,6 @@ def edited_design_files(design, values: dict[str, dict[str, Any]], *, destinatio
         where = "<design>"
         text = dump_design(design, relative_to=destination.parent)
     out = edit_design_text(text, values, where=where)
-    design_from_dict(parse_toml(out.encode("utf-8"), where=str(destination)), source=destination)
+    with not_inputs():  # an output of this run, and so may be the copy of its data
+        design_from_dict(parse_toml(out.encode("utf-8"), where=str(destination)), source=destination)
     return {destination: out.encode("utf-8"), **files}

@@ -89,5 +89,8 @@ def template_files(name: str, *, destination: Path) -> dict[Path, bytes]:
 
     text = _DATA_LINE.sub(data_line, text)
     text = _NAME_LINE.sub(lambda m: f'{m.group(1)}"{destination.stem}"', text, count=1)
-    design_from_dict(tomllib.loads(text), source=destination)  # the copy must load where it lands
+    from leaffab.inputfiles import not_inputs
+
+    with not_inputs():  # the copy must load where it lands; the data it names are written, not read
+        design_from_dict(tomllib.loads(text), source=destination)
     return {Path(destination): text.encode("utf-8"), **files}

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from leaffab.design import CreaseSpec, Design
 from leaffab.errors import LeaffabError
-from leaffab.inputfiles import read_input
+from leaffab.inputfiles import check_regular, read_input
 
 SECTION_OF_ROLE = {"boundary": "boundary", "main_inner": "main", "main_outer": "main", "sub": "sub"}
 _SIGN = {"boundary": -1.0, "main": 1.0, "sub": 1.0}  # main: inner valley rests at +r, outer at -r
@@ -71,8 +71,9 @@ def from_cal_json(obj: dict, *, where: str) -> CalibrationValues:
         rest = obj["rest_angle"]
         values = (float(kpw["value"]), float(kpw.get("stderr") or 0.0), float(rest["value"]),
                   float(rest.get("stderr") or 0.0))
-    except (KeyError, TypeError, ValueError) as exc:
-        raise LeaffabError(f"{where}: not a leaffab calibration (missing or bad key {exc})") from None
+    except (KeyError, TypeError, ValueError, OverflowError, AttributeError) as exc:
+        why = f"missing key {exc}" if isinstance(exc, KeyError) else "kappa_per_width and rest_angle need finite values"
+        raise LeaffabError(f"{where}: not a leaffab calibration ({why})") from None
     names = ("kappa_per_width.value", "kappa_per_width.stderr", "rest_angle.value", "rest_angle.stderr")
     for key, v in zip(names, values):
         if not math.isfinite(v):
@@ -101,17 +102,32 @@ def _spread(obj, where: str) -> Spread | None:
     return Spread(n, sk, sr, r)
 
 
+MAX_CAL_JSON_BYTES = 16 * 1024 * 1024
+"""Largest CAL.json read (a 100-cycle calibration with its cycle table is about 60 kB)."""
+
+
+def read_cal_json(path: Path) -> dict:
+    """The JSON object of a CAL.json file; one line naming it when it is no such object (not UTF-8,
+    not JSON, nested too deeply, an integer of thousands of digits)."""
+    try:
+        obj = json.loads(read_input(path, what="calibration file", max_bytes=MAX_CAL_JSON_BYTES).decode("utf-8"))
+    except UnicodeDecodeError:
+        raise LeaffabError(f"{path}: not a JSON calibration file (not UTF-8 text)") from None
+    except RecursionError:
+        raise LeaffabError(f"{path}: not a leaffab calibration (nested too deeply)") from None
+    except ValueError as exc:  # JSONDecodeError, or an integer past Python's 4,300-digit limit
+        raise LeaffabError(f"{path}: not a JSON calibration file: {str(exc)[:120]}") from None
+    if not isinstance(obj, dict):
+        raise LeaffabError(f"{path}: not a leaffab calibration (expected a JSON object)")
+    return obj
+
+
 def load_calibration(path: str | Path, design: Design | None = None) -> CalibrationValues:
     """A calibration from a CAL.json file, or from a test CSV calibrated on the fly with the
     design's ``[calibration]`` fixture values."""
     p = Path(path)
     if p.suffix.lower() == ".json":
-        try:
-            obj = json.loads(read_input(p, what="calibration file").decode("utf-8"))
-        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise LeaffabError(f"{p}: not a JSON calibration file: {exc}") from None
-        if not isinstance(obj, dict):
-            raise LeaffabError(f"{p}: not a leaffab calibration (expected a JSON object)")
+        obj = read_cal_json(p)
         return from_cal_json(obj, where=str(p))
     cal = design.calibration if design is not None else None
     if cal is None:
@@ -170,11 +186,7 @@ def loss_factor_and_stderr_from_cal_json(path: str | Path) -> tuple[float, float
     one that is not a finite number >= 0 is an error naming the file and key. The drop model's
     band takes the loss factor's range from the stderr (docs/model.md §9)."""
     p = Path(path)
-    try:
-        obj = json.loads(read_input(p, what="calibration file").decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise LeaffabError(f"{p}: not a JSON calibration file: {exc}") from None
-    loss = obj.get("loss_factor") if isinstance(obj, dict) else None
+    loss = read_cal_json(p).get("loss_factor")
     if loss is None:
         return None
     value = loss.get("value") if isinstance(loss, dict) else loss
@@ -182,19 +194,27 @@ def loss_factor_and_stderr_from_cal_json(path: str | Path) -> tuple[float, float
         return None
     eta = _number_or_nan(value)
     if not (math.isfinite(eta) and 0 <= eta < 1):
-        raise LeaffabError(f"{p}: loss_factor.value is {value!r}, not a loss factor in [0, 1); re-run 'leaffab calibrate'")
+        key = "loss_factor.value" if isinstance(loss, dict) else "loss_factor"
+        raise LeaffabError(f"{p}: {key} is {_short(value)}, not a loss factor in [0, 1); re-run 'leaffab calibrate'")
     raw = loss.get("stderr") if isinstance(loss, dict) else None
     stderr = 0.0 if raw is None else _number_or_nan(raw)
     if not (math.isfinite(stderr) and stderr >= 0):
-        raise LeaffabError(f"{p}: loss_factor.stderr is {raw!r}, not a standard error >= 0; re-run 'leaffab calibrate'")
+        raise LeaffabError(f"{p}: loss_factor.stderr is {_short(raw)}, not a standard error >= 0; re-run "
+                           "'leaffab calibrate'")
     return eta, stderr
 
 
 def _number_or_nan(value) -> float:
     try:
         return float(value) if not isinstance(value, bool) else math.nan
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an integer beyond float range
         return math.nan
+
+
+def _short(value) -> str:
+    """``value`` as the file gave it, cut short (a CAL.json value may be a long string or list)."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def design_calibration(design: Design):
@@ -202,12 +222,13 @@ def design_calibration(design: Design):
     if design.calibration is None:
         return None
     data = Path(design.calibration.data)
-    if not data.is_file():
+    try:
+        check_regular(data, what="test data file")
+    except LeaffabError as exc:
         # Name the design and its key: a copied template's relative path breaks here, and the data
         # file's name alone does not tell the user which file to edit.
-        what = "is a folder" if data.is_dir() else "does not exist"
-        raise LeaffabError(f"{design.source or design.name}: [calibration] data: {data} {what} (a relative path is "
-                           "taken from the design file's folder)")
+        raise LeaffabError(f"{design.source or design.name}: [calibration] data: {exc} (a relative path is "
+                           "taken from the design file's folder)") from None
     return calibrate_with_fixture(data, design.calibration)
 
 

@@ -31,7 +31,8 @@ LANDSCAPE_POINTS = 401
 FOLD_FRAMES = 61
 """Folded shapes sent per design, evenly in psi over the uniform path; the slider picks one."""
 
-BUILD_TIMEOUT_S = 300
+BUILD_TIMEOUT_S = 120
+"""Longest a build ZIP may take (a build at the work limits takes about 30 s on a small laptop)."""
 
 
 def design_from_document(doc: dict, store: Store, *, need_data: bool = True):
@@ -70,9 +71,22 @@ def _calibration_key(design, entry: DataFile) -> tuple:
             c.force_col, c.cycle_col, c.angle_col, c.moment_col)
 
 
-def calibration_result(design, entry: DataFile, store: Store):
-    """The design's ``[calibration]`` fitted to the uploaded data (cached by content and fixture)."""
+def calibrate_file(design, path: str, label: str):
+    """The design's ``[calibration]`` fitted to the test data at ``path`` (run in a worker process:
+    :mod:`leaffab.web.worker`); errors name the upload by its ``label``, never the temporary path."""
     from leaffab.calibration import calibrate_design
+
+    try:
+        return calibrate_design(replace(design, calibration=replace(design.calibration, data=Path(path))))
+    except LeaffabError as exc:
+        raise LeaffabError(f"[calibration] data: {str(exc).replace(str(path), label)}") from None
+
+
+async def calibration_result(design, entry: DataFile, store: Store):
+    """The design's ``[calibration]`` fitted to the uploaded data (cached by content and fixture),
+    computed in a worker process with its own memory limit; the temporary copy the reader opens is
+    removed here, whatever happens to the worker."""
+    from leaffab.web.worker import run_isolated
 
     key = _calibration_key(design, entry)
     result = store.calibration(key)
@@ -80,12 +94,21 @@ def calibration_result(design, entry: DataFile, store: Store):
         with tempfile.TemporaryDirectory(prefix="leaffab-serve-") as tmp:
             path = Path(tmp) / entry.name
             path.write_bytes(entry.content)
-            try:
-                result = calibrate_design(replace(design, calibration=replace(design.calibration, data=path)))
-            except LeaffabError as exc:
-                raise LeaffabError(f"[calibration] data: {str(exc).replace(str(path), entry.name)}") from None
+            result = await run_isolated(calibrate_file, design, str(path), entry.name,
+                                        what="[calibration] data: reading the uploaded test data")
         store.keep_calibration(key, result)
     return result
+
+
+def check_upload(content: bytes, label: str) -> None:
+    """The readers' limits and checks (:mod:`leaffab.readers.guard`) on uploaded test data, run in a
+    worker process when the file arrives, so a hostile file is refused at once, at its field."""
+    from leaffab.readers import guard
+
+    try:
+        guard.check(label, content)
+    except LeaffabError as exc:
+        raise LeaffabError(f"[calibration] data: {exc}") from None
 
 
 def pattern_view(pattern, title: str) -> dict:
@@ -161,9 +184,10 @@ def folded_view(pattern, frames: int = FOLD_FRAMES) -> dict:
     }
 
 
-def quick_views(design, entry: DataFile | None, store: Store) -> dict:
+def quick_views(design, entry: DataFile | None, store: Store, result=None) -> dict:
     """What the page redraws first on each change: pattern, landscape, trigger height (the folded
-    shape and the laser layers follow in their own requests)."""
+    shape and the laser layers follow in their own requests). ``result`` is the calibration of the
+    uploaded data (:func:`calibration_result`), when the design has a ``[calibration]``."""
     from leaffab.asbuilt import solve
     from leaffab.pattern import pattern_for
 
@@ -174,7 +198,6 @@ def quick_views(design, entry: DataFile | None, store: Store) -> dict:
     if design.calibration is not None:
         from leaffab.prediction.calibrated import apply_calibration, from_cal_json
 
-        result = calibration_result(design, entry, store)
         values = from_cal_json(result.to_json_dict(), where=entry.name)
         cal = {k: v for k, v in result.to_json_dict().items() if k != "cycles"}
         # The landscape of the PET creases as calibrated, as predict and the report use it: the
@@ -220,23 +243,28 @@ def design_toml(design) -> str:
     return dump_design(design)
 
 
-def build_zip(design, entry: DataFile | None, *, progress=None, on_process=None) -> bytes:
+def build_zip(design, entry: DataFile | None, *, progress=None, on_process=None, budget: int | None = None) -> bytes:
     """A ZIP of exactly what ``leaffab build NAME.toml`` writes, run in a folder holding the
     downloaded NAME.toml (and the test data under its name), with that NAME.toml and test data
     beside the outputs: unzipped, the folder builds itself again (``leaffab build NAME.toml``).
 
     It runs that command in a temporary folder, because the build records the design file as it
     was named on the command line, with its SHA-256 (the report's provenance): only the real
-    command, on the real file, gives the same bytes. Its ``--progress-json`` lines are passed on
-    to ``progress`` (:mod:`leaffab.progress`), which may raise Cancelled: the build is then killed.
-    ``on_process`` gets the child process as soon as it runs (a job's cancel kills it). The ZIP is
+    command, on the real file, gives the same bytes. The command runs with a memory limit
+    (``RLIMIT_AS``, ``budget`` bytes) and a time limit (:data:`BUILD_TIMEOUT_S`), in a session of
+    its own. Its ``--progress-json`` lines are passed on to ``progress`` (:mod:`leaffab.progress`),
+    which may raise Cancelled: the build is then killed. ``on_process`` gets the child process as
+    soon as it runs (a job's cancel, or a request that goes away, kills it). The ZIP is
     deterministic: sorted names, fixed timestamps and permissions.
     """
     import threading
 
     from leaffab.progress import parse_json_line
+    from leaffab.web.worker import MEMORY_BUDGET_BYTES
 
     toml_name = design_file_name(design)
+    limit = MEMORY_BUDGET_BYTES + 512 * 1024 * 1024 if budget is None else budget
+
     with tempfile.TemporaryDirectory(prefix="leaffab-serve-") as tmp:
         folder = Path(tmp)
         inputs = {toml_name: design_toml(design).encode("utf-8")}
@@ -244,10 +272,11 @@ def build_zip(design, entry: DataFile | None, *, progress=None, on_process=None)
             inputs[entry.name] = entry.content
         for name, data in inputs.items():
             (folder / name).write_bytes(data)
-        env = {k: v for k, v in os.environ.items() if k != "LEAFFAB_DEBUG"}
+        env = {k: v for k, v in os.environ.items() if k not in ("LEAFFAB_DEBUG", "LEAFFAB_TEST_PAUSE")}
         proc = subprocess.Popen([sys.executable, "-m", "leaffab", "--progress-json", "build", toml_name, "-o", "out"],
                                 cwd=folder, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL,
-                                env=env, text=True, encoding="utf-8", errors="replace")
+                                env=env, text=True, encoding="utf-8", errors="replace", start_new_session=True)
+        _limit_memory(proc.pid, limit)
         timer = threading.Timer(BUILD_TIMEOUT_S, proc.kill)
         timer.start()
         errors = []
@@ -269,7 +298,9 @@ def build_zip(design, entry: DataFile | None, *, progress=None, on_process=None)
                 proc.wait()
             proc.stderr.close()
         if code != 0:
-            raise LeaffabError(errors[-1] if errors else f"leaffab build failed ({code})")
+            raise LeaffabError(errors[-1] if errors else (
+                f"leaffab build stopped (exit status {code}; its memory limit is {limit // (1024 * 1024)} MB, "
+                f"its time limit {BUILD_TIMEOUT_S} s)"))
         files = {p.name: p.read_bytes() for p in (folder / "out").iterdir()}
         clash = sorted(set(files) & set(inputs))
         if clash:
@@ -278,19 +309,33 @@ def build_zip(design, entry: DataFile | None, *, progress=None, on_process=None)
         return zip_files({**files, **inputs})
 
 
-def window_view(design, entry: DataFile | None, store: Store, *, progress=None) -> dict:
+def _limit_memory(pid: int, limit: int) -> None:
+    """Cap the child's address space (``RLIMIT_AS``) from the parent, as soon as it has started:
+    its own memory, not the server's. (A ``preexec_fn`` would do it before exec, but may deadlock
+    the child of a server with threads: the job threads.)"""
+    import resource
+
+    try:
+        hard = resource.prlimit(pid, resource.RLIMIT_AS)[1]
+        resource.prlimit(pid, resource.RLIMIT_AS, (limit if hard == resource.RLIM_INFINITY else min(limit, hard), hard))
+    except (OSError, AttributeError):  # the child is gone already, or no prlimit on this system
+        pass
+
+
+def window_view(design, entry: DataFile | None, store: Store, *, result=None, progress=None) -> dict:
     """The capture window of ``design`` (``leaffab window`` without its band, docs/model.md §9) with
-    the inputs ``leaffab build`` uses: the uploaded test data's calibration and loss factor, flagged
-    synthetic when they are the bundled example (:func:`leaffab.dynamics.answer.inputs_from_design`,
-    shown the upload's own bytes, never a path from the page)."""
+    the inputs ``leaffab build`` uses: ``result``, the uploaded test data's calibration
+    (:func:`calibration_result`, when the design has a ``[calibration]``) and its loss factor,
+    flagged synthetic when they are the bundled example
+    (:func:`leaffab.dynamics.answer.inputs_from_design`, shown the upload's own bytes, never a path
+    from the page)."""
     from leaffab.dynamics.answer import inputs_from_design, window_document
     from leaffab.prediction.threshold import NotBistableError
 
-    values = result = None
+    values = None
     if design.calibration is not None:
         from leaffab.prediction.calibrated import from_cal_json
 
-        result = calibration_result(design, entry, store)
         values = from_cal_json(result.to_json_dict(), where=entry.name)
     with tempfile.TemporaryDirectory(prefix="leaffab-serve-") as tmp:
         seen = design

@@ -85,6 +85,7 @@ class Jobs:
         self._max, self._max_running, self._keep = max_jobs, max_running, keep_s
         self._lock = threading.Lock()
         self._jobs: OrderedDict[str, Job] = OrderedDict()
+        self._threads: list[threading.Thread] = []
 
     def _tidy(self) -> None:
         now = time.monotonic()
@@ -94,9 +95,10 @@ class Jobs:
         while len(self._jobs) >= self._max and finished:
             del self._jobs[finished.pop(0)]
 
-    def start(self, kind: str, work) -> Job:
+    def start(self, kind: str, work, *, on_end=None) -> Job:
         """Run ``work(job)`` in a thread; its return value is the job's result, a LeaffabError its
-        message, :class:`Cancelled` a cancelled job."""
+        message, :class:`Cancelled` a cancelled job. ``on_end()`` runs in the thread when the work
+        ends, however it ends (the app frees the job's slot of its heavy-work gate there)."""
         with self._lock:
             self._tidy()
             running = sum(j.state == "running" for j in self._jobs.values())
@@ -119,8 +121,14 @@ class Jobs:
                 job._finish("error", error=f"internal error ({type(exc).__name__}: {exc})")
             else:
                 job._finish("cancelled" if job.cancelled.is_set() else "done", result=result)
+            finally:
+                if on_end is not None:
+                    on_end()
 
-        threading.Thread(target=run, name=f"leaffab-job-{kind}", daemon=True).start()
+        thread = threading.Thread(target=run, name=f"leaffab-job-{kind}", daemon=True)
+        with self._lock:
+            self._threads = [t for t in self._threads if t.is_alive()] + [thread]
+        thread.start()
         return job
 
     def get(self, key: str) -> Job | None:
@@ -132,3 +140,13 @@ class Jobs:
             jobs = list(self._jobs.values())
         for job in jobs:
             job.cancel()
+
+    def stop(self, timeout_s: float) -> None:
+        """Cancel every job and wait up to ``timeout_s`` in all for their threads to end (a build's
+        child is killed and its temporary folder removed before the server's process exits)."""
+        self.cancel_all()
+        end = time.monotonic() + timeout_s
+        with self._lock:
+            threads = list(self._threads)
+        for t in threads:
+            t.join(max(0.0, end - time.monotonic()))
