@@ -48,7 +48,7 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
         notes.append(note)
     outputs = {
         "pattern.fold": target_fold_json(pattern, target, title=title).encode(),
-        "pattern.svg": crease_pattern_svg(pattern, title=title),
+        "pattern.svg": crease_pattern_svg(pattern, title=title, target=target),
     }
     progress("cut files")
     fab = fabricate(design)
@@ -57,6 +57,9 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
     if clash:
         raise AssertionError(f"cut files collide with other outputs: {clash}")
     outputs.update(cut)
+    from leaffab.fabrication.manifest import manifest_notes
+
+    notes += manifest_notes(json.loads(cut["manifest.json"]))
 
     values = result = None
     if design.calibration is not None:

@@ -25,8 +25,12 @@ class Polyline:
 
 @dataclass(frozen=True)
 class Line:
+    """A straight segment; ``opacity`` (0..1, or None) is written only where a format has it (SVG
+    ``stroke-opacity``: Origami Simulator reads a crease's target fold angle from it)."""
+
     start: Point
     end: Point
+    opacity: float | None = None
 
 
 @dataclass(frozen=True)
@@ -87,8 +91,19 @@ def inner_first(entities: tuple[Entity, ...]) -> tuple[Entity, ...]:
 
 
 @dataclass(frozen=True)
+class LaserParams:
+    """Speed, power and passes a laser program should start this layer with (written where the
+    format has a place for them: LightBurn's cut settings)."""
+
+    speed_mm_s: float
+    power_pct: float
+    passes: int = 1
+
+
+@dataclass(frozen=True)
 class DrawingLayer:
-    """One layer: ``name`` (a DXF layer name / Inkscape layer label) and an exact RGB colour.
+    """One layer: ``name`` (a DXF layer name / Inkscape layer label) and an exact RGB colour;
+    ``laser`` the settings to start it with, if known.
 
     ``entities`` are stored in :func:`inner_first` order, whatever order they are given in.
     """
@@ -96,6 +111,7 @@ class DrawingLayer:
     name: str
     color: tuple[int, int, int]
     entities: tuple[Entity, ...] = ()
+    laser: LaserParams | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "entities", inner_first(tuple(self.entities)))
@@ -120,6 +136,9 @@ BLUE = (0, 0, 255)
 BLACK = (0, 0, 0)
 GREEN = (0, 255, 0)
 MAGENTA = (255, 0, 255)
+ORANGE = (255, 128, 0)
+CYAN = (0, 255, 255)
+YELLOW = (255, 255, 0)
 
 
 def fmt(x: float, digits: int = 4) -> str:

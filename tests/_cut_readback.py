@@ -6,20 +6,35 @@ import ezdxf
 from shapely.geometry import LineString, Polygon
 
 
-def read_dxf(path):
+LASER_LAYERS = ("REGISTRATION", "ENGRAVE", "TEST", "KISS", "CUT", "LINER", "WINDOW", "FRAME")
+
+
+def read_dxf(path, *, unmirror=None):
+    """(doc, closed polylines as Polygons per layer, open paths as (layer, LineString), circles as
+    (layer, centre, radius), texts as (layer, text)). Open LWPOLYLINEs (cuts across the crease bands'
+    ends, the liner film's kiss cut along the band edges) are paths like LINEs. ``unmirror``: the x of
+    the axis a mirrored file is mirrored about (``manifest.json`` ``mirror_axis_x_mm``), to read it
+    back in the stack's frame."""
     doc = ezdxf.readfile(path)
     msp = doc.modelspace()
-    polys = {name: [] for name in ("REGISTRATION", "CUT", "FRAME", "ENGRAVE", "LINER")}
+    polys = {name: [] for name in LASER_LAYERS}
     lines, circles, texts = [], [], []
+
+    def xy(x, y):
+        return (2 * unmirror - x, y) if unmirror is not None else (x, y)
+
     for e in msp:
         layer = e.dxf.layer
         if e.dxftype() == "LWPOLYLINE":
-            assert e.closed, f"{path}: open LWPOLYLINE on {layer}"
-            polys[layer].append(Polygon([(x, y) for x, y, *_ in e.get_points("xy")]))
+            pts = [xy(x, y) for x, y, *_ in e.get_points("xy")]
+            if e.closed:
+                polys[layer].append(Polygon(pts))
+            else:
+                lines.append((layer, LineString(pts)))
         elif e.dxftype() == "LINE":
-            lines.append((layer, LineString([tuple(e.dxf.start)[:2], tuple(e.dxf.end)[:2]])))
+            lines.append((layer, LineString([xy(*tuple(e.dxf.start)[:2]), xy(*tuple(e.dxf.end)[:2])])))
         elif e.dxftype() == "CIRCLE":
-            circles.append((layer, tuple(e.dxf.center)[:2], e.dxf.radius))
+            circles.append((layer, xy(*tuple(e.dxf.center)[:2]), e.dxf.radius))
         elif e.dxftype() == "TEXT":
             texts.append((layer, e.dxf.text))
     return doc, polys, lines, circles, texts
@@ -36,14 +51,15 @@ def cut_folder(tmp_path_factory, design_path, *args):
 
 def dxf_in_file_order(path):
     """Every entity of a DXF as (layer, geometry) in file order: closed LWPOLYLINEs as Polygons (the
-    area they enclose), LINEs as LineStrings, CIRCLEs as discs, TEXT as its insert point."""
+    area they enclose), open ones and LINEs as LineStrings, CIRCLEs as discs, TEXT as its insert point."""
     from shapely.geometry import Point
 
     out = []
     for e in ezdxf.readfile(path).modelspace():
         kind = e.dxftype()
         if kind == "LWPOLYLINE":
-            g = Polygon([(x, y) for x, y, *_ in e.get_points("xy")])
+            pts = [(x, y) for x, y, *_ in e.get_points("xy")]
+            g = Polygon(pts) if e.closed else LineString(pts)
         elif kind == "LINE":
             g = LineString([tuple(e.dxf.start)[:2], tuple(e.dxf.end)[:2]])
         elif kind == "CIRCLE":
@@ -70,9 +86,10 @@ def svg_in_file_order(path):
         layer = g.get(f"{ink}label")
         for el in g:
             tag = el.tag.removeprefix(svg)
-            if tag == "polygon":
+            if tag in ("polygon", "polyline"):
                 nums = [float(v) for v in el.get("points").replace(",", " ").split()]
-                geom = Polygon(list(zip(nums[::2], nums[1::2])))
+                pts = list(zip(nums[::2], nums[1::2]))
+                geom = Polygon(pts) if tag == "polygon" else LineString(pts)
             elif tag == "line":
                 geom = LineString([(float(el.get("x1")), float(el.get("y1"))), (float(el.get("x2")), float(el.get("y2")))])
             elif tag == "circle":
@@ -95,7 +112,7 @@ def pet_strips(out_dir):
     from shapely.geometry import MultiLineString
     from shapely.ops import split
 
-    _doc, polys, *_ = read_dxf(out_dir / "pet.dxf")
+    _doc, polys, *_ = read_layer(out_dir, "pet")
     (frame,) = polys["FRAME"]
     carrier = frame.difference(union_all(polys["CUT"]))
     manifest = json.loads((out_dir / "manifest.json").read_text())
@@ -104,3 +121,57 @@ def pet_strips(out_dir):
         return []
     parts = split(carrier, MultiLineString(snips))
     return [p for p in parts.geoms if p.distance(frame.exterior) > 1.0]
+
+
+def manifest_of(out_dir):
+    import json
+
+    return json.loads((out_dir / "manifest.json").read_text())
+
+
+def layer_entry(out_dir, name):
+    return next(e for e in manifest_of(out_dir)["layers"] if e["name"] == name)
+
+
+def read_layer(out_dir, name):
+    """:func:`read_dxf` of ``<name>.dxf`` in the stack's frame: a mirrored file (``mirrored`` in its
+    manifest entry) is mirrored back."""
+    m = manifest_of(out_dir)
+    entry = next(e for e in m["layers"] if e["name"] == name)
+    return read_dxf(out_dir / f"{name}.dxf", unmirror=m["mirror_axis_x_mm"] if entry["mirrored"] else None)
+
+
+def _in_test_square(out_dir, geom):
+    from shapely.geometry import box
+
+    squares = [box(*b).buffer(1.0) for b in manifest_of(out_dir)["test_squares_mm"]]
+    return any(sq.contains(geom) for sq in squares)
+
+
+def leaf_pieces(out_dir, name):
+    """The leaf's pieces of a layer as written (kerf-compensated outlines), read back from its DXF:
+    the closed outlines of ``CUT`` (papers, hinge) or ``KISS`` (adhesives) outside the test squares.
+    The liner film's kiss cut runs only along the band edges: its pieces are the faces that the kiss
+    cut, the leaf's outline and the line the pieces keep along the free edges enclose away from the
+    outline (that line: the outline taken in by the adhesive inset less half a kerf, as the pieces'
+    outlines are compensated), less the crease bands' adhesive (the faces under the liner strips)."""
+    from shapely.ops import polygonize, unary_union
+
+    entry = layer_entry(out_dir, name)
+    _doc, polys, lines, *_ = read_layer(out_dir, name)
+    if entry["sheet"] != "liner_film":
+        layer = "KISS" if "KISS" in entry["cut_kinds"] else "CUT"
+        return [p for p in polys[layer] if not _in_test_square(out_dir, p)]
+    m = manifest_of(out_dir)
+    h = m["kerf_mm"] / 2
+    (hinge,) = [p for p in read_layer(out_dir, next(e["name"] for e in m["layers"] if e["role"] == "hinge"))[1]["CUT"]]
+    outline = hinge.buffer(-h, join_style="mitre") if h > 0 else hinge
+    inset = m["adhesive_inset_mm"]
+    inner = outline.buffer(-inset, join_style="mitre")
+    rim = (inner.buffer(h, join_style="mitre", mitre_limit=5.0) if h > 0 else inner).exterior
+    kiss = [ln for layer, ln in lines if layer == "KISS" and not _in_test_square(out_dir, ln)]
+    faces = list(polygonize(unary_union([*kiss, rim, outline.exterior])))
+    # inside the line along the free edges, and not the crease bands' adhesive (under the liner strips)
+    liner = unary_union([p for p in polys["LINER"] if not _in_test_square(out_dir, p)])
+    inside = Polygon(rim).buffer(1e-3)
+    return [f for f in faces if f.area > 1.0 and f.within(inside) and f.intersection(liner).area < 0.1 * f.area]

@@ -10,7 +10,7 @@ import pytest
 from shapely import union_all
 from shapely.geometry import LineString, Point, Polygon
 
-from _cut_readback import cut_folder, pet_strips, read_dxf
+from _cut_readback import cut_folder, pet_strips, read_layer
 from leaffab.fabrication.carrier import TAB_WIDTH_MM, carrier_for
 from leaffab.fabrication.frames import CreaseFrame
 from leaffab.resources import template_path
@@ -23,7 +23,7 @@ def out(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def pet(out):
-    return read_dxf(out / "pet.dxf"), json.loads((out / "manifest.json").read_text())
+    return read_layer(out, "pet"), json.loads((out / "manifest.json").read_text())
 
 
 def test_cutting_the_pet_sheet_frees_only_waste_the_strips_stay_in_the_carrier(pet):

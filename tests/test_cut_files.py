@@ -13,7 +13,7 @@ from shapely import STRtree, union_all
 from shapely.geometry import LineString
 from shapely.ops import substring
 
-from _cut_readback import cut_folder, pet_strips, read_dxf
+from _cut_readback import cut_folder, leaf_pieces, pet_strips, read_layer
 from leaffab.design import load_design
 from leaffab.pattern.geometry import leaf_out_pattern
 from leaffab.resources import template_path
@@ -40,7 +40,14 @@ def manifest(out):
 
 @pytest.fixture(scope="module")
 def dxf(out):
-    return {name: read_dxf(out / f"{name}.dxf") for name in LAYERS}
+    """Every layer file read back in the stack's frame (a mirrored file mirrored back)."""
+    return {name: read_layer(out, name) for name in LAYERS}
+
+
+@pytest.fixture(scope="module")
+def pieces(out):
+    """The leaf's pieces of every layer as written (test squares left out)."""
+    return {name: leaf_pieces(out, name) for name in LAYERS}
 
 
 @pytest.fixture(scope="module")
@@ -64,44 +71,51 @@ def test_every_layer_file_is_written_with_manifest_and_assembly(out):
     assert names == {f"{n}.{ext}" for n in LAYERS for ext in ("dxf", "svg")} | {"manifest.json", "assembly.md"}
 
 
-def test_dxf_files_audit_clean_r2010_in_mm(dxf):
+def test_dxf_files_audit_clean_r2010_in_mm(dxf, manifest):
     for name, (doc, *_rest) in dxf.items():
         auditor = doc.audit()
         assert not auditor.has_errors, (name, [str(e) for e in auditor.errors])
         assert doc.dxfversion == "AC1024"
         assert doc.header["$INSUNITS"] == 4 and doc.header["$MEASUREMENT"] == 1
-        wanted = {"REGISTRATION", "CUT", "FRAME", "ENGRAVE"} | ({"LINER"} if name == "adta" else set())
-        assert wanted <= {layer.dxf.name for layer in doc.layers}
+        entry = next(e for e in manifest["layers"] if e["name"] == name)
+        # adhesives are kiss cut (KISS), the papers, hinge and PET cut through (CUT)
+        main = "KISS" if entry["role"] == "adhesive" else "CUT"
+        wanted = {"REGISTRATION", main, "FRAME", "ENGRAVE"} | ({"LINER"} if name == "adta" else set())
+        assert wanted <= {layer.dxf.name for layer in doc.layers} == set(entry["cut_kinds"]) | {"0", "Defpoints"}
         for e in doc.modelspace():
             assert e.dxf.hasattr("true_color"), (name, e.dxftype())
 
 
 def test_every_cut_piece_is_a_valid_polygon_and_pieces_are_disjoint(dxf):
     for name, (_doc, polys, *_r) in dxf.items():
-        pieces = polys["CUT"]
-        assert all(p.is_valid and p.area > 0 for p in pieces), name
+        pieces = polys["CUT"] + polys["KISS"]
+        if name == "adta":
+            continue  # its kiss cut is open (band edges only): leaf_pieces rebuilds its pieces
+        assert pieces and all(p.is_valid and p.area > 0 for p in pieces), name
         tree = STRtree(pieces)
         pairs = [(i, j) for i, j in zip(*tree.query(pieces, predicate="intersects")) if i < j]
         assert pairs == [], name
 
 
-def test_paper_layers_have_one_piece_per_panel(dxf, pattern):
+def test_paper_layers_have_one_piece_per_panel(pieces, pattern):
     faces = pattern.panel_polygons()
+    written = pieces
     for name in ("paper_bottom", "paper_top"):
-        pieces = dxf[name][1]["CUT"]
+        pieces = written[name]
         assert len(pieces) == 20
         owners = sorted(max(range(20), key=lambda k: p.intersection(faces[k]).area) for p in pieces)
         assert owners == list(range(20))
 
 
-def test_adhesives_stay_inside_the_leaf_and_out_of_every_crease_band(dxf, pattern, manifest, design):
+def test_adhesives_stay_inside_the_leaf_and_out_of_every_crease_band(dxf, pieces, pattern, manifest, design):
     outline = union_all(pattern.panel_polygons())
     half_kerf = manifest["kerf_mm"] / 2
     bands = {c["crease"]: c["band_half_width_mm"] for c in manifest["creases"]}
     paper_gaps = outline.difference(union_all([p.buffer(-half_kerf, join_style="mitre")
-                                               for n in ("paper_bottom", "paper_top") for p in dxf[n][1]["CUT"]]))
+                                               for n in ("paper_bottom", "paper_top") for p in pieces[n]]))
+    all_pieces = pieces
     for name in ("vhb", "adta"):
-        pieces = dxf[name][1]["CUT"]
+        pieces = all_pieces[name]
         assert len(pieces) == 20
         for p in pieces:
             assert outline.buffer(half_kerf + 1e-6).contains(p)
@@ -116,7 +130,7 @@ def test_adhesives_stay_inside_the_leaf_and_out_of_every_crease_band(dxf, patter
             assert sum(p.intersection(band).area for p in pieces) < 1e-5, (name, label)  # mitre tips
 
 
-def test_adhesive_keeps_the_inset_from_every_gap_of_every_paper_layer_even_past_free_ends(dxf, pattern, manifest,
+def test_adhesive_keeps_the_inset_from_every_gap_of_every_paper_layer_even_past_free_ends(pieces, pattern, manifest,
                                                                                           design):
     # Measured against each paper layer on its own (a gap of the top paper is bare even where the
     # bottom paper is whole), with the kerf offset taken back off both: past a free end the
@@ -125,24 +139,24 @@ def test_adhesive_keeps_the_inset_from_every_gap_of_every_paper_layer_even_past_
     h = manifest["kerf_mm"] / 2
     inset = design.fabrication.adhesive_inset_mm
     for paper in ("paper_bottom", "paper_top"):
-        gaps = outline.difference(union_all([p.buffer(-h, join_style="mitre") for p in dxf[paper][1]["CUT"]]))
+        gaps = outline.difference(union_all([p.buffer(-h, join_style="mitre") for p in pieces[paper]]))
         for name in ("vhb", "adta"):
-            glue = union_all([p.buffer(-h, join_style="mitre") for p in dxf[name][1]["CUT"]])
+            glue = union_all([p.buffer(-h, join_style="mitre") for p in pieces[name]])
             assert glue.intersection(gaps).area < 1e-9, (name, paper)
             assert glue.distance(gaps) >= inset - 1e-4, (name, paper)
 
 
-def test_liner_strips_cover_the_top_paper_cuts_inside_the_leaf(dxf, pattern, manifest):
+def test_liner_strips_cover_the_top_paper_cuts_inside_the_leaf(dxf, pieces, pattern, manifest):
     outline = union_all(pattern.panel_polygons())
     liner = union_all(dxf["adta"][1]["LINER"])
     half_kerf = manifest["kerf_mm"] / 2
     top_cuts = outline.buffer(-1.0).difference(union_all([p.buffer(-half_kerf, join_style="mitre")
-                                                          for p in dxf["paper_top"][1]["CUT"]]))
+                                                          for p in pieces["paper_top"]]))
     assert top_cuts.difference(liner).area < 1e-6
 
 
-def test_one_nylon_piece_spans_every_crease(dxf, pattern):
-    pieces = dxf["nylon"][1]["CUT"]
+def test_one_nylon_piece_spans_every_crease(pieces, pattern):
+    pieces = pieces["nylon"]
     assert len(pieces) == 1
     for _role, line in crease_lines(pattern):
         assert pieces[0].buffer(1e-6).contains(line)
@@ -204,10 +218,10 @@ def test_pet_strips_keep_clearance_from_every_other_crease(strips, pattern, desi
             assert nominal.distance(line) >= design.pet.clearance_mm - 1e-6
 
 
-def test_each_pet_strip_lies_only_on_the_two_top_paper_panels_beside_its_crease(dxf, strips, manifest):
+def test_each_pet_strip_lies_only_on_the_two_top_paper_panels_beside_its_crease(pieces, strips, manifest):
     # bonded to any third panel it would bridge (and lock) a neighbouring crease
     h = manifest["kerf_mm"] / 2
-    panels = [p.buffer(-h, join_style="mitre") for p in dxf["paper_top"][1]["CUT"]]
+    panels = [p.buffer(-h, join_style="mitre") for p in pieces["paper_top"]]
     for strip in strips:
         nominal = strip.buffer(-h, join_style="mitre")
         under = [k for k, p in enumerate(panels) if nominal.intersection(p).area > 1e-6]
@@ -248,12 +262,13 @@ def test_label_and_scale_square_are_engraved(dxf, design):
             assert part in label
 
 
-def test_manifest_matches_the_written_geometry(manifest, dxf, strips, design):
+def test_manifest_matches_the_written_geometry(manifest, pieces, strips, design):
     assert [entry["name"] for entry in manifest["layers"]] == LAYERS
+    all_pieces = pieces
     for entry, spec in zip(manifest["layers"], design.layers):
         assert (entry["material"], entry["thickness_mm"], entry["role"]) == (spec.material, spec.thickness_mm, spec.role)
         assert entry["files"] == [f"{spec.name}.dxf", f"{spec.name}.svg"]
-        pieces = strips if spec.role == "stiffener" else dxf[spec.name][1]["CUT"]
+        pieces = strips if spec.role == "stiffener" else all_pieces[spec.name]
         assert entry["pieces"] == len(pieces)
         assert entry["bbox_mm"] == pytest.approx(list(union_all(pieces).bounds), abs=1e-3)
 
@@ -285,12 +300,13 @@ def test_comb_gaps_follow_the_thickness_rule_from_the_stable_states(manifest, de
         assert c["gaps_mm"] == pytest.approx(expect[role], abs=2e-4), c["crease"]
 
 
-def test_written_comb_gap_across_a_column_is_the_rule_gap_less_the_kerf(dxf, manifest, pattern):
+def test_written_comb_gap_across_a_column_is_the_rule_gap_less_the_kerf(pieces, manifest, pattern):
     kerf = manifest["kerf_mm"]
     entry = manifest["creases"][0]  # main_inner O-A1 on the +x axis: y across, x along
     assert entry["crease"] == "main_inner O-A1"
+    all_pieces = pieces
     for layer in ("paper_top", "paper_bottom"):
-        pieces = union_all(dxf[layer][1]["CUT"])
+        pieces = union_all(all_pieces[layer])
         widths = []
         for x in np.linspace(20.0, 60.0, 81):
             cross = LineString([(x, -8.0), (x, 8.0)]).difference(pieces)
@@ -300,6 +316,8 @@ def test_written_comb_gap_across_a_column_is_the_rule_gap_less_the_kerf(dxf, man
 
 
 def test_svg_files_are_sized_in_mm_with_one_inkscape_layer_per_dxf_layer(out, dxf):
+    from _cut_readback import read_dxf
+
     for name in LAYERS:
         root = ET.parse(out / f"{name}.svg").getroot()
         w, h = root.get("width"), root.get("height")
@@ -310,11 +328,16 @@ def test_svg_files_are_sized_in_mm_with_one_inkscape_layer_per_dxf_layer(out, dx
         doc = dxf[name][0]
         assert set(groups) == {layer.dxf.name for layer in doc.layers} - {"0", "Defpoints"}
         colors = {"CUT": "#ff0000", "FRAME": "#0000ff", "ENGRAVE": "#000000", "LINER": "#00ff00",
-                  "REGISTRATION": "#ff00ff"}
+                  "REGISTRATION": "#ff00ff", "KISS": "#ff8000", "TEST": "#00ffff", "WINDOW": "#ffff00"}
         for label, g in groups.items():
             assert g.get("stroke") == colors[label] and g.get("stroke-width") == "0.025"
-        assert len(groups["CUT"].findall(f"{SVG}polygon")) == len(dxf[name][1]["CUT"])
-        assert len(groups["CUT"].findall(f"{SVG}line")) == len([1 for layer, _ in dxf[name][2] if layer == "CUT"])
+        _doc, polys, lines, *_ = read_dxf(out / f"{name}.dxf")  # as written, in the same (maybe mirrored) frame
+        for layer in ("CUT", "KISS"):
+            if layer not in groups:
+                continue
+            assert len(groups[layer].findall(f"{SVG}polygon")) == len(polys[layer])
+            assert (len(groups[layer].findall(f"{SVG}line")) + len(groups[layer].findall(f"{SVG}polyline"))
+                    == len([1 for lay, _ in lines if lay == layer]))
 
 
 def test_same_design_gives_byte_identical_files(tmp_path_factory, out):
@@ -325,7 +348,11 @@ def test_same_design_gives_byte_identical_files(tmp_path_factory, out):
 
 def test_assembly_lists_the_stacking_steps_in_order(out):
     text = (out / "assembly.md").read_text()
-    order = [text.index(f"`{n}`", text.index("## Steps")) for n in ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet"]]
+    build = text.index("## Build and cut the stack")
+    # the bottom paper is the last loose sheet, before the stack is built on it in stack order
+    assert text.index("Last loose sheet, `paper_bottom`") < build
+    order = [text.index(f"{i}. `{n}`", build) for i, n in zip(range(10, 20), ["vhb", "nylon", "adta", "paper_top"])]
+    order += [text.index(f"`{n}`: ", text.index("Peel the liner strips")) for n in ["pet_adhesive", "pet"]]
     assert order == sorted(order)
     assert "LINER" in text
 
@@ -352,7 +379,8 @@ def test_files_are_byte_identical_across_processes_with_different_hash_seeds(tmp
         assert (outs[0] / name).read_bytes() == (outs[1] / name).read_bytes(), name
 
 
-def test_pet_strips_obey_the_main_creases_thickness_rule_and_hang_over_no_bare_nylon(dxf, strips, pattern, manifest):
+def test_pet_strips_obey_the_main_creases_thickness_rule_and_hang_over_no_bare_nylon(out, dxf, strips, pattern,
+                                                                                     manifest):
     # Read back from the DXF: near O each strip lies on the inside of the valley main creases, so it
     # keeps t tan(rho_M/2) from them, t = 0.9705 mm its top face above the nylon mid-plane (by hand
     # from the stack: 0.0125 + 0.15 + 0.5 + 0.058 + 0.25); and apart from its own crease band it lies
@@ -373,7 +401,7 @@ def test_pet_strips_obey_the_main_creases_thickness_rule_and_hang_over_no_bare_n
         band = own.buffer(bands[0]["band_half_width_mm"] + 1e-3, cap_style="flat")
         assert s.difference(paper).difference(band).area < 1e-6
     # its own adhesive: two pieces per strip, inside the strip, outside its crease band
-    glue = [g.buffer(-h, join_style="mitre") for g in dxf["pet_adhesive"][1]["CUT"]]
+    glue = [g.buffer(-h, join_style="mitre") for g in leaf_pieces(out, "pet_adhesive")]
     assert len(glue) == 2 * len(strips)
     for g in glue:
         assert any(s.buffer(1e-6).contains(g) for s in strips)

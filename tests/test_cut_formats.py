@@ -22,7 +22,8 @@ from leaffab.resources import template_path
 
 LAYERS = ["paper_bottom", "vhb", "nylon", "adta", "paper_top", "pet"]
 PT_MM = 25.4 / 72
-COLOURS = {"CUT": (1, 0, 0), "FRAME": (0, 0, 1), "ENGRAVE": (0, 0, 0), "LINER": (0, 1, 0)}
+PAGE_MARGIN_MM = 5.0
+COLOURS = {"CUT": (1, 0, 0), "FRAME": (0, 0, 1), "ENGRAVE": (0, 0, 0), "LINER": (0, 1, 0), "KISS": (1, 128 / 255, 0)}
 
 
 @pytest.fixture(scope="module")
@@ -96,13 +97,18 @@ def _pdf_paths(path):
 @pytest.mark.parametrize("layer", LAYERS)
 def test_pdf_is_one_vector_page_at_true_scale_with_hairlines_in_layer_colours(new, ref, manifest, layer):
     reader, page, paths, ops = _pdf_paths(new / f"{layer}.pdf")
-    # page = the drawing's extent: the frame plus half a kerf on every side
+    # page = the drawing's extent (the frame plus half a kerf on every side) and a 5 mm margin round it, so
+    # the frame line is not on the page edge
     x0, y0, x1, y1 = manifest["frame_mm"]
     k = manifest["kerf_mm"]
+    m = PAGE_MARGIN_MM
     box = [float(v) for v in page.mediabox]
     assert box[0] == 0 and box[1] == 0
-    assert box[2] * PT_MM == pytest.approx(x1 - x0 + k, abs=1e-3)
-    assert box[3] * PT_MM == pytest.approx(y1 - y0 + k, abs=1e-3)
+    assert box[2] * PT_MM == pytest.approx(x1 - x0 + k + 2 * m, abs=1e-3)
+    assert box[3] * PT_MM == pytest.approx(y1 - y0 + k + 2 * m, abs=1e-3)
+    stroked = [(x * PT_MM, y * PT_MM) for _, _, sp in paths for x, y in sp]
+    assert min(min(x, y) for x, y in stroked) == pytest.approx(m, abs=1e-3)  # the frame, a margin in
+    assert max(x for x, _ in stroked) == pytest.approx(box[2] * PT_MM - m, abs=1e-3)
     assert b"cm" not in ops and b"Tj" not in ops and b"TJ" not in ops and b"Do" not in ops  # no scaling, text, images
     assert all(w == pytest.approx(0.025 / PT_MM, rel=1e-6) for _, w, _ in paths)  # 0.025 mm hairlines
     _, polys, lines, circles, _ = read_dxf(ref / f"{layer}.dxf")
@@ -110,19 +116,23 @@ def test_pdf_is_one_vector_page_at_true_scale_with_hairlines_in_layer_colours(ne
     doc = ezdxf.readfile(ref / f"{layer}.dxf")
     used = {e.dxf.layer for e in doc.modelspace()}
     want = {tuple(c / 255 for c in ly.rgb) for ly in doc.layers if ly.dxf.name in used}
-    assert {rgb for rgb, _, _ in paths} == want
-    assert COLOURS["CUT"] in want and COLOURS["ENGRAVE"] in want
-    # every CUT polyline and line of the DXF is one red subpath; the FRAME rectangle and circles blue
-    red = [sp for rgb, _, sp in paths if rgb == COLOURS["CUT"]]
-    assert len(red) == len(polys["CUT"]) + sum(1 for name, _ in lines if name == "CUT")
+    def rounded(rgb):
+        return tuple(round(c, 3) for c in rgb)
+
+    assert {rounded(rgb) for rgb, _, _ in paths} == {rounded(rgb) for rgb in want}
+    main = "KISS" if layer in ("vhb", "adta") else "CUT"  # the adhesives are kiss cut
+    assert rounded(COLOURS[main]) in {rounded(rgb) for rgb in want} and COLOURS["ENGRAVE"] in want
+    # every polyline and line of the main layer of the DXF is one subpath of its colour
+    red = [sp for rgb, _, sp in paths if all(abs(a - b) < 2e-3 for a, b in zip(rgb, COLOURS[main]))]
+    assert len(red) == len(polys[main]) + sum(1 for name, _ in lines if name == main)
     # with every vertex (no path simplification): a closed subpath repeats its first point
     counts = sorted(len(sp) - (len(sp) > 2 and sp[0] == sp[-1]) for sp in red)
-    want_counts = sorted([len(p.exterior.coords) - 1 for p in polys["CUT"]] +
-                         [2 for name, _ in lines if name == "CUT"])
+    want_counts = sorted([len(p.exterior.coords) - 1 for p in polys[main]] +
+                         [len(ln.coords) for name, ln in lines if name == main])
     assert counts == want_counts
-    # and they sit where the DXF has them, shifted so the page starts at the drawing's corner
-    ox, oy = x0 - k / 2, y0 - k / 2
-    dxf_cut = [c for p in polys["CUT"] for c in p.bounds]
+    # and they sit where the DXF has them, shifted so the page starts a margin before the drawing's corner
+    ox, oy = x0 - k / 2 - m, y0 - k / 2 - m
+    dxf_cut = [c for p in polys[main] for c in p.bounds] or [c for name, ln in lines if name == main for c in ln.bounds]
     pdf_x = [x * PT_MM + ox for sp in red for x, _ in sp]
     pdf_y = [y * PT_MM + oy for sp in red for _, y in sp]
     assert min(pdf_x) == pytest.approx(min(dxf_cut[0::4]), abs=1e-4)
@@ -162,7 +172,17 @@ def test_pdf_rendered_by_poppler_shows_the_scale_square_10_mm_wide(new, tmp_path
     assert (cols[1] - cols[0]) / px_per_mm == pytest.approx(10.0, abs=0.25)
     assert (rows[1] - rows[0]) / px_per_mm == pytest.approx(10.0, abs=0.25)
     red = (rgb[..., 0] > 180) & (rgb[..., 1] < 80) & (rgb[..., 2] < 80)
-    assert red.any()  # the CUT layer is drawn, in red
+    orange = (rgb[..., 0] > 180) & (abs(rgb[..., 1] - 128) < 40) & (rgb[..., 2] < 80)
+    assert (orange if layer == "adta" else red).any()  # the cut layer is drawn, red CUT or orange KISS
+    # the whole sheet frame is on the page, a margin in from its edges: a full-length blue line near each edge
+    blue = (rgb[..., 2] > 180) & (rgb[..., 0] < 80) & (rgb[..., 1] < 80)
+    h, w = blue.shape
+    margin_px = int(PAGE_MARGIN_MM * px_per_mm)
+    full_rows = np.flatnonzero(blue.sum(axis=1) > 0.9 * (w - 2 * margin_px))
+    full_cols = np.flatnonzero(blue.sum(axis=0) > 0.9 * (h - 2 * margin_px))
+    assert full_rows.min() >= margin_px - 2 and full_rows.max() <= h - margin_px + 1, full_rows
+    assert full_cols.min() >= margin_px - 2 and full_cols.max() <= w - margin_px + 1, full_cols
+    assert len(full_rows) >= 2 and len(full_cols) >= 2
 
 
 def test_pdf_and_lbrn2_and_r12_reruns_are_byte_identical(new, tmp_path_factory):
@@ -193,8 +213,8 @@ def test_lbrn2_is_a_lightburn_project_with_one_cut_setting_per_dxf_layer_in_cut_
     doc = ezdxf.readfile(ref / f"{layer}.dxf")
     dxf_layers = [ly.dxf.name for ly in doc.layers if ly.dxf.name not in ("0", "Defpoints")]
     assert names == dxf_layers and priority == sorted(priority) and len(set(index.values())) == len(names)
-    # LightBurn palette: 00 black, 01 blue, 02 red, 03 green, as the DXF layers' colours
-    palette = {"CUT": 2, "FRAME": 1, "ENGRAVE": 0, "LINER": 3}
+    # LightBurn palette: 00 black, 01 blue, 02 red, 03 green, 04 yellow, 05 orange, 06 cyan, as the DXF layers' colours
+    palette = {"CUT": 2, "FRAME": 1, "ENGRAVE": 0, "LINER": 3, "KISS": 5, "TEST": 6, "WINDOW": 4}
     assert {k: index[k] for k in names if k in palette} == {k: palette[k] for k in names if k in palette}
     by_index: dict[int, list] = {}
     for shape in root.findall("Shape"):
@@ -210,8 +230,10 @@ def test_lbrn2_is_a_lightburn_project_with_one_cut_setting_per_dxf_layer_in_cut_
     ids = [s.get("VertID") for s in root.findall("Shape") if s.get("Type") == "Path"]
     assert len(ids) == len(set(ids))
     _, polys, lines, circles, _ = read_dxf(ref / f"{layer}.dxf")
-    n_cut = len(polys["CUT"]) + sum(1 for name, _ in lines if name == "CUT")
-    assert len(by_index[index["CUT"]]) == n_cut
+    for main in ("CUT", "KISS", "LINER", "TEST"):
+        if main in index:
+            n_cut = len(polys[main]) + sum(1 for name, _ in lines if name == main)
+            assert len(by_index[index[main]]) == n_cut, main
     # the pin holes are on their own REGISTRATION layer, not on FRAME with the sheet outline
     holes = [s for s in by_index[index["REGISTRATION"]] if s.get("Type") == "Ellipse"]
     assert not [s for s in by_index.get(index["FRAME"], []) if s.get("Type") == "Ellipse"]
@@ -235,14 +257,20 @@ def test_r12_dxf_has_no_text_and_the_same_geometry_as_r2010(new, ref, layer):
     types = {e.dxftype() for e in msp}
     assert not types & {"TEXT", "MTEXT", "ATTRIB", "INSERT", "LWPOLYLINE"}
     by_layer: dict[str, list] = {}
+    open_paths: dict[str, list] = {}
     for e in msp:
         if e.dxftype() == "POLYLINE":
-            assert e.is_closed
-            by_layer.setdefault(e.dxf.layer, []).append([(v.dxf.location.x, v.dxf.location.y) for v in e.vertices])
+            pts = [(v.dxf.location.x, v.dxf.location.y) for v in e.vertices]
+            (by_layer if e.is_closed else open_paths).setdefault(e.dxf.layer, []).append(pts)
     _, polys, lines, circles, texts = read_dxf(ref / f"{layer}.dxf")
-    assert len(by_layer["CUT"]) == len(polys["CUT"])
-    area_r12 = sum(abs(_shoelace(p)) for p in by_layer["CUT"])
-    assert area_r12 == pytest.approx(sum(p.area for p in polys["CUT"]), rel=1e-9)
+    main = "KISS" if layer in ("vhb", "adta") else "CUT"
+    assert len(by_layer.get(main, [])) == len(polys[main])
+    area_r12 = sum(abs(_shoelace(p)) for p in by_layer.get(main, []))
+    assert area_r12 == pytest.approx(sum(p.area for p in polys[main]), rel=1e-9)
+    # open paths (band-end cuts, the liner film's band edges) keep their vertices and length
+    r2010_open = sorted(round(ln.length, 6) for name, ln in lines if name == main and len(ln.coords) > 2)
+    r12_open = sorted(round(sum(math.dist(a, b) for a, b in zip(p, p[1:])), 6) for p in open_paths.get(main, []))
+    assert r12_open == r2010_open
     assert sum(1 for e in msp if e.dxftype() == "CIRCLE") == len(circles)
     sides = [_square_side(p) for p in by_layer["ENGRAVE"]]
     assert [s for s in sides if s is not None] == [pytest.approx(10.0, abs=1e-6)]
@@ -250,7 +278,7 @@ def test_r12_dxf_has_no_text_and_the_same_geometry_as_r2010(new, ref, layer):
     glyphs = [p for p, s in zip(by_layer["ENGRAVE"], sides) if s is None]
     label = [t for name, t in texts if name == "ENGRAVE"]
     assert label and len(glyphs) >= sum(len(t.replace(" ", "")) for t in label) // 2
-    assert doc.layers.get("CUT").dxf.color == 1 and doc.layers.get("FRAME").dxf.color == 5
+    assert doc.layers.get(main).dxf.color == (30 if main == "KISS" else 1) and doc.layers.get("FRAME").dxf.color == 5
 
 
 def _shoelace(pts):

@@ -8,7 +8,7 @@ import re
 import pytest
 from shapely import STRtree
 
-from _cut_readback import cut_folder, read_dxf
+from _cut_readback import cut_folder, leaf_pieces
 from leaffab.resources import template_path
 from test_fabrication_rules import _cut_error, _design
 
@@ -17,7 +17,7 @@ def test_a_kerf_equal_to_the_side_clearance_cuts_and_pieces_only_meet(tmp_path_f
     # default side_clearance_mm 0.2: the narrowest gap on the outside-of-fold layers is exactly 0.2 mm
     out = cut_folder(tmp_path_factory, template_path("paper-prototype"), "--kerf", "0.2")
     for layer in ("paper_bottom", "paper_top"):
-        pieces = read_dxf(out / f"{layer}.dxf")[1]["CUT"]
+        pieces = leaf_pieces(out, layer)
         assert len(pieces) == 20
         tree = STRtree(pieces)
         pairs = [(i, j) for i, j in zip(*tree.query(pieces, predicate="intersects")) if i < j]

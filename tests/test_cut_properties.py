@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from shapely import STRtree, union_all
 from shapely.geometry import LineString
 
-from _cut_readback import pet_strips, read_dxf
+from _cut_readback import leaf_pieces, pet_strips, read_layer
 from leaffab.atomic import write_bytes
 from leaffab.design import design_from_dict
 from leaffab.fabrication.cutset import cut_outputs
@@ -47,8 +47,8 @@ def test_written_pieces_are_valid_disjoint_and_pet_matches_the_manifest(tmp_path
     boundary = [ln for r, ln in creases if r == "boundary"]
     outline = union_all(pattern.panel_polygons())
     for entry in manifest["layers"]:
-        _doc, polys, lines, _c, _t = read_dxf(out / f"{entry['name']}.dxf")
-        pieces = pet_strips(out) if entry["role"] == "stiffener" else polys["CUT"]
+        _doc, polys, lines, _c, _t = read_layer(out, entry["name"])
+        pieces = pet_strips(out) if entry["role"] == "stiffener" else leaf_pieces(out, entry["name"])
         assert entry["pieces"] == len(pieces)
         assert all(p.is_valid and p.area > 0 for p in pieces)
         if pieces:
@@ -63,7 +63,7 @@ def test_written_pieces_are_valid_disjoint_and_pet_matches_the_manifest(tmp_path
             glue = union_all([p.buffer(-kerf / 2, join_style="mitre") for p in pieces])
             for paper in (("paper_top",) if entry["name"] == "pet_adhesive" else ("paper_bottom", "paper_top")):
                 gaps = outline.difference(union_all([p.buffer(-kerf / 2, join_style="mitre")
-                                                     for p in read_dxf(out / f"{paper}.dxf")[1]["CUT"]]))
+                                                     for p in leaf_pieces(out, paper)]))
                 assert glue.distance(gaps) >= design.fabrication.adhesive_inset_mm - 1e-4, (entry["name"], paper)
         if entry["role"] != "stiffener":
             continue

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 
 import pytest
@@ -117,9 +118,12 @@ def test_kerf_wider_than_a_feature_names_kerf_and_feature(tmp_path, capsys):
     assert "kerf_mm 0.25" in err and "side_clearance_mm" in err
 
 
-def test_too_small_sheet_names_the_size_needed(tmp_path, capsys):
+def test_too_small_sheet_names_the_bed_needed_in_both_orientations(tmp_path, capsys):
     err = _cut_error(tmp_path, capsys, _design(**{"fabrication.sheet_mm": [300.0, 300.0]}))
-    assert "sheet_mm [300, 300]" in err and "needs a sheet of at least 337.5 x 368.4 mm" in err
+    assert "sheet_mm [300, 300]" in err and "needs a bed of at least 337.5 x 368.4 mm" in err
+    # turned by 90 deg the label band runs along the other side: the frame is not merely transposed
+    turned = re.search(r"or ([\d.]+) x ([\d.]+) mm turned by 90 deg", err)
+    assert turned and float(turned.group(1)) > 300 and float(turned.group(2)) > 300
 
 
 def test_layer_name_of_another_output_is_refused(tmp_path, capsys):

@@ -109,7 +109,9 @@ def test_build_with_the_bundled_defaults_writes_every_output_from_any_folder(tmp
     h = 2.5 * cal["kappa_per_width"]["value"] * w * math.radians(rest) ** 2 / 1000 / (0.0223 * 9.80665)
     assert pred["threshold_height_m"] == pytest.approx(h, rel=1e-6)
     assert cal["kappa_per_width"]["value"] == pytest.approx(0.76, rel=0.01)
-    assert r.stdout.count("\n") == len(expected) and r.stderr == ""  # not a terminal: no progress lines
+    # not a terminal: no progress lines; the one note is the PET bond check's (docs/model.md §8)
+    assert r.stdout.count("\n") == len(expected)
+    assert [ln for ln in r.stderr.splitlines() if not ln.startswith("leaffab: note: the PET bonds")] == []
 
 
 def test_build_is_byte_identical_on_rerun(tmp_path, run_cli):

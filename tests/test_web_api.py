@@ -52,9 +52,13 @@ def without_calibration(doc: dict) -> dict:
 
 
 def test_schema_endpoint_lists_every_design_key_with_unit_default_and_range(client):
+    # the form edits every section but [[laser]] (the page has a row editor for [[layers]] only; a
+    # design keeps its own laser settings, and the LightBurn files take the defaults otherwise)
     got = client.get("/api/schema").json()["sections"]
-    assert [s["name"] for s in got] == [s.name for s in SECTIONS]
-    for s, g in zip(SECTIONS, got):
+    form = [s for s in SECTIONS if s.web]
+    assert [s.name for s in SECTIONS if not s.web] == ["laser"]
+    assert [s["name"] for s in got] == [s.name for s in form]
+    for s, g in zip(form, got):
         assert [k["name"] for k in g["keys"]] == [k.name for k in s.keys]
         for k, gk in zip(s.keys, g["keys"]):
             assert gk["unit"] == k.unit and gk["minimum"] == k.minimum and gk["maximum"] == k.maximum

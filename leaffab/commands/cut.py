@@ -51,10 +51,14 @@ def run(args) -> int:
         raise LeaffabError(f"--kerf {args.kerf:g}: expected a kerf width >= 0 mm")
     outdir = Path(args.output)  # an empty -o is refused by the CLI, never read as "."
     design = common.load(args)
+    import json
+
+    from leaffab.fabrication.manifest import manifest_notes
+
     outputs = cut_outputs(design, formats=formats, kerf_mm=args.kerf, dxf_version=args.dxf_version)
     written, notes = atomic.publish_folder(outdir, outputs, protect=common.inputs(args, design))
     for path in written:
         print(path)
-    for note in notes:
+    for note in manifest_notes(json.loads(outputs["manifest.json"])) + notes:
         print(f"leaffab: note: {note}", file=sys.stderr)
     return 0

@@ -31,6 +31,12 @@ def register(sub) -> None:
     p.set_defaults(run=run)
 
 
+def _target(design, fold_to, pattern):
+    from leaffab.exports.fold_target import chosen_fold_target
+
+    return chosen_fold_target(design, fold_to, pattern=pattern)
+
+
 def run(args) -> int:
     import sys
 
@@ -47,18 +53,23 @@ def run(args) -> int:
     design = common.load(args)
     pattern = pattern_for(design)
     title = f"{design.name} crease pattern"
+    target = None
     if out.suffix.lower() == ".cp":
         from leaffab.pattern.cp import cp_text
 
         outputs = {out: cp_text(pattern).encode()}
     else:
-        from leaffab.exports.fold_target import chosen_fold_target, target_fold_json
+        from leaffab.exports.fold_target import target_fold_json
 
-        target, note = chosen_fold_target(design, args.fold_to, pattern=pattern)
+        target, note = _target(design, args.fold_to, pattern)
         if note:
             print(f"leaffab: note: {note}", file=sys.stderr)
         outputs = {out: target_fold_json(pattern, target, title=title).encode()}
     if args.svg:
-        outputs[args.svg] = crease_pattern_svg(pattern, title=title)
+        if target is None:
+            target, note = _target(design, None, pattern)
+            if note:
+                print(f"leaffab: note: {note} (the SVG's fold angles)", file=sys.stderr)
+        outputs[args.svg] = crease_pattern_svg(pattern, title=title, target=target)
     atomic.write_many(outputs, protect=common.inputs(args, design))
     return 0

@@ -21,6 +21,7 @@ from leaffab.design.model import (
     CreaseSpec,
     Design,
     FabricationSpec,
+    LaserSetting,
     LayerSpec,
     PatternSpec,
     PetSpec,
@@ -294,7 +295,8 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
     comb = CombSpec(**simple("fabrication.comb"))
     fabrication = FabricationSpec(fab["kerf_mm"], fab["sheet_mm"], fab["fold_margin_deg"], comb,
                                   adhesive_inset_mm=fab["adhesive_inset_mm"], pin_diameter_mm=fab["pin_diameter_mm"],
-                                  pin_clearance_mm=fab["pin_clearance_mm"])
+                                  pin_clearance_mm=fab["pin_clearance_mm"], pin_height_mm=fab["pin_height_mm"],
+                                  head_clearance_mm=fab["head_clearance_mm"])
 
     s = SECTIONS_BY_NAME["layers"]
     raw_layers = data.get("layers")
@@ -317,6 +319,7 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
                                    "without case, like file names on macOS and Windows)")
 
     dynamics = DynamicsSpec(**simple("dynamics"))
+    laser = _laser_settings(data.get("laser"), where)
 
     calibration = None
     s, t, w = table("calibration")
@@ -339,7 +342,26 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
         calibration=calibration,
         source=source,
         dynamics=dynamics,
+        laser=laser,
     )
+
+
+def _laser_settings(raw, where: str) -> tuple[LaserSetting, ...]:
+    """The design's own ``[[laser]]`` entries (each replaces the default of its material and kind;
+    :meth:`Design.laser_setting` fills in the rest). A material and kind given twice is an error."""
+    if raw is None:
+        return ()
+    if not isinstance(raw, list):
+        raise LeaffabError(f"{where}: [[laser]] must be an array of tables")
+    s = SECTIONS_BY_NAME["laser"]
+    out = [LaserSetting(**_read_table(s, t, f"{where}: [[laser]] #{i + 1}", use_defaults=True))
+           for i, t in enumerate(raw)]
+    seen = set()
+    for i, e in enumerate(out):
+        if (e.material, e.kind) in seen:
+            raise LeaffabError(f"{where}: [[laser]] #{i + 1}: material {e.material!r} kind {e.kind!r} is given twice")
+        seen.add((e.material, e.kind))
+    return tuple(out)
 
 
 def _toml_value(v: Any) -> str:
@@ -382,7 +404,8 @@ def dump_design(design: Design, *, relative_to: Path | None = None) -> str:
         emit(f"[creases.{c}]", {"kappa": cs.kappa, "kappa_per_width": cs.kappa_per_width, "rest_angle_deg": cs.rest_angle_deg})
     pet = design.pet
     emit("[pet]", {"creases": list(pet.creases), "cut_length_mm": pet.cut_length_mm, "gap_mm": pet.gap_mm,
-                   "clearance_mm": pet.clearance_mm, "strip_width_mm": pet.strip_width_mm})
+                   "clearance_mm": pet.clearance_mm, "strip_width_mm": pet.strip_width_mm,
+                   "bond_peel_N_per_mm": pet.bond_peel_N_per_mm})
     emit("[ball]", {"mass_g": design.ball.mass_g, "radius_mm": design.ball.radius_mm,
                     "restitution": design.ball.restitution})
     if design.dynamics.loss_factor is not None:
@@ -390,12 +413,16 @@ def dump_design(design: Design, *, relative_to: Path | None = None) -> str:
     f = design.fabrication
     emit("[fabrication]", {"kerf_mm": f.kerf_mm, "sheet_mm": list(f.sheet_mm), "fold_margin_deg": f.fold_margin_deg,
                            "adhesive_inset_mm": f.adhesive_inset_mm, "pin_diameter_mm": f.pin_diameter_mm,
-                           "pin_clearance_mm": f.pin_clearance_mm})
+                           "pin_clearance_mm": f.pin_clearance_mm, "pin_height_mm": f.pin_height_mm,
+                           "head_clearance_mm": f.head_clearance_mm})
     emit("[fabrication.comb]", {"tooth_pitch_mm": f.comb.tooth_pitch_mm, "tooth_depth_mm": f.comb.tooth_depth_mm,
                                 "side_clearance_mm": f.comb.side_clearance_mm})
     for layer in design.layers:
         emit("[[layers]]", {"name": layer.name, "material": layer.material, "thickness_mm": layer.thickness_mm,
                             "role": layer.role, "density_kg_m3": layer.density_kg_m3})
+    for entry in design.laser:
+        emit("[[laser]]", {"material": entry.material, "kind": entry.kind, "speed_mm_s": entry.speed_mm_s,
+                           "power_pct": entry.power_pct, "passes": entry.passes})
     if design.calibration is not None:
         cal = design.calibration
         values = {key.name: getattr(cal, key.name) for key in SECTIONS_BY_NAME["calibration"].keys}

@@ -47,6 +47,7 @@ class PetSpec:
     gap_mm: float
     clearance_mm: float
     strip_width_mm: float
+    bond_peel_N_per_mm: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -82,6 +83,8 @@ class FabricationSpec:
     adhesive_inset_mm: float = 0.5
     pin_diameter_mm: float = 3.0
     pin_clearance_mm: float = 0.1
+    pin_height_mm: float = 3.0
+    head_clearance_mm: float = 5.0
 
 
 @dataclass(frozen=True)
@@ -93,6 +96,18 @@ class LayerSpec:
     thickness_mm: float
     role: str
     density_kg_m3: float | None = None
+
+
+@dataclass(frozen=True)
+class LaserSetting:
+    """One ``[[laser]]`` entry: speed, power and passes for cutting ``material`` (``*``: any) to the
+    depth ``kind`` (through, kiss, liner, engrave)."""
+
+    material: str
+    kind: str
+    speed_mm_s: float
+    power_pct: float
+    passes: int = 1
 
 
 @dataclass(frozen=True)
@@ -133,9 +148,25 @@ class Design:
     calibration: CalibrationSpec | None = None
     source: Path | None = None
     dynamics: DynamicsSpec = DynamicsSpec()
+    laser: tuple[LaserSetting, ...] = ()
+    """The ``[[laser]]`` entries the design gives (the defaults fill in the rest:
+    :meth:`Design.laser_setting`)."""
     cut_from: Design | None = field(default=None, compare=False, hash=False, repr=False)
     """The design the laminate is cut from, when this one only changes the PET spring (a calibration
     applied): the PET covered lengths are those of the laminate as cut (docs/model.md §6)."""
+
+    def laser_setting(self, material: str, kind: str) -> LaserSetting:
+        """Speed, power and passes for cutting ``material`` to depth ``kind``: the design's own
+        ``[[laser]]`` entry for them, else the default for that material, else the design's or the
+        default ``*`` entry (docs/model.md §8)."""
+        from leaffab.design.schema import SECTIONS_BY_NAME
+
+        defaults = tuple(LaserSetting(**d) for d in SECTIONS_BY_NAME["laser"].defaults)
+        for pool in ((self.laser, material), (defaults, material), (self.laser, "*"), (defaults, "*")):
+            for entry in pool[0]:
+                if entry.material == pool[1] and entry.kind == kind:
+                    return entry
+        raise KeyError(kind)
 
     @property
     def main(self) -> CreaseSpec:

@@ -21,6 +21,11 @@ PET_CREASE_TYPES = ("boundary", "main_inner", "main_outer", "sub")
 
 LAYER_ROLES = ("panel", "adhesive", "hinge", "stiffener")
 
+CUT_KINDS = ("through", "kiss", "liner", "engrave")
+"""How deep a laser layer cuts (docs/model.md §8): through the sheet, a kiss cut through an
+adhesive (and the liner on the laser's side) that leaves the liner under it whole, through a liner
+only, or a score line on the surface."""
+
 MIN_LENGTH_MM = 1e-3
 """Shortest crease a design may give (1 micrometre): below it the geometry's 1 nm grid and the
 squared lengths lose the pattern."""
@@ -76,6 +81,9 @@ class Section:
     replace_whole: bool = False
     array: bool = False
     defaults: tuple[dict, ...] = ()
+    web: bool = True
+    """Whether the web page's form edits this section (the page has a row editor for ``[[layers]]``
+    only; a design's other arrays keep the values it was loaded with)."""
 
     def key(self, name: str) -> Key:
         for k in self.keys:
@@ -198,6 +206,11 @@ SECTIONS: tuple[Section, ...] = (
                 minimum=MIN_FEATURE_MM,
                 maximum=MAX_LENGTH_MM,
             ),
+            Key("bond_peel_N_per_mm", "float", 0.5, "N/mm",
+                "90 deg peel strength of the PET's own adhesive (to PET and to the paper, the weaker), per mm of "
+                "peel front, against which each strip's bond is checked at its largest fold (docs/model.md §8); "
+                "the default is a GUESS: enter the value of your tape's data sheet", minimum=0.0,
+                minimum_exclusive=True, maximum=1e4),
         ),
     ),
     Section(
@@ -258,6 +271,13 @@ SECTIONS: tuple[Section, ...] = (
             Key("pin_clearance_mm", "float", 0.1, "mm",
                 "registration hole diameter less pin diameter: a sheet slides onto the pins and shifts at most "
                 "half of it, well inside the comb's side clearance", minimum=0.0, maximum=MAX_LENGTH_MM),
+            Key("pin_height_mm", "float", 3.0, "mm",
+                "how far the removable pins stand above the base board: more than the whole stack, less than the "
+                "head clearance over the lowest sheet cut with the pins in; the default is a 6 mm long dowel pin "
+                "through a 3 mm board (a GUESS for your pins)", minimum=MIN_FEATURE_MM, maximum=MAX_LENGTH_MM),
+            Key("head_clearance_mm", "float", 5.0, "mm",
+                "gap between the focused sheet and the lowest part of the laser head (nozzle, air-assist cone); "
+                "the default is a GUESS: measure it on your machine", minimum=MIN_FEATURE_MM, maximum=MAX_LENGTH_MM),
         ),
     ),
     Section(
@@ -298,6 +318,48 @@ SECTIONS: tuple[Section, ...] = (
             {"name": "pet_adhesive", "material": "3M 9471LE adhesive transfer tape", "thickness_mm": 0.058,
              "role": "adhesive"},
             {"name": "pet", "material": "PET film", "thickness_mm": 0.25, "role": "stiffener"},
+        ),
+    ),
+    Section(
+        name="laser",
+        doc="Laser settings per material and cut kind, written into the LightBurn files' layers (docs/model.md "
+        "§8). Starting points to test on the test squares (assembly.md), not settings: the defaults are "
+        "GUESSES for a 40 to 60 W CO2 laser. An entry replaces the default of its material and kind; material "
+        "`*` is the fallback for any material.",
+        array=True,
+        web=False,
+        keys=(
+            Key("material", "str", REQUIRED, "", "the layer material it is for (as in `[[layers]]`), or `*` for any"),
+            Key("kind", "str", REQUIRED, "", "the cut kind", choices=CUT_KINDS),
+            Key("speed_mm_s", "float", REQUIRED, "mm/s", "head speed", minimum=0.0, minimum_exclusive=True,
+                maximum=1e4),
+            Key("power_pct", "float", REQUIRED, "%", "laser power", minimum=0.0, minimum_exclusive=True,
+                maximum=100.0),
+            Key("passes", "int", 1, "", "passes", minimum=1, maximum=100),
+        ),
+        defaults=(
+            {"material": "construction paper", "kind": "through", "speed_mm_s": 25.0, "power_pct": 35.0, "passes": 1},
+            {"material": "construction paper", "kind": "engrave", "speed_mm_s": 150.0, "power_pct": 8.0, "passes": 1},
+            {"material": "3M VHB adhesive transfer tape", "kind": "through", "speed_mm_s": 30.0, "power_pct": 30.0,
+             "passes": 1},
+            {"material": "3M VHB adhesive transfer tape", "kind": "kiss", "speed_mm_s": 100.0, "power_pct": 10.0,
+             "passes": 1},
+            {"material": "nylon film", "kind": "through", "speed_mm_s": 60.0, "power_pct": 15.0, "passes": 1},
+            {"material": "archival double tack adhesive", "kind": "through", "speed_mm_s": 25.0, "power_pct": 35.0,
+             "passes": 1},
+            {"material": "archival double tack adhesive", "kind": "kiss", "speed_mm_s": 60.0, "power_pct": 15.0,
+             "passes": 1},
+            {"material": "archival double tack adhesive", "kind": "liner", "speed_mm_s": 120.0, "power_pct": 8.0,
+             "passes": 1},
+            {"material": "3M 9471LE adhesive transfer tape", "kind": "through", "speed_mm_s": 30.0, "power_pct": 30.0,
+             "passes": 1},
+            {"material": "3M 9471LE adhesive transfer tape", "kind": "kiss", "speed_mm_s": 100.0, "power_pct": 10.0,
+             "passes": 1},
+            {"material": "PET film", "kind": "through", "speed_mm_s": 10.0, "power_pct": 45.0, "passes": 1},
+            {"material": "*", "kind": "through", "speed_mm_s": 20.0, "power_pct": 40.0, "passes": 1},
+            {"material": "*", "kind": "kiss", "speed_mm_s": 80.0, "power_pct": 12.0, "passes": 1},
+            {"material": "*", "kind": "liner", "speed_mm_s": 120.0, "power_pct": 8.0, "passes": 1},
+            {"material": "*", "kind": "engrave", "speed_mm_s": 150.0, "power_pct": 8.0, "passes": 1},
         ),
     ),
     Section(

@@ -15,7 +15,8 @@ from leaffab.fabrication.comb import crease_cut
 from leaffab.fabrication.finish import finish_layers
 from leaffab.fabrication.hinge import hinge_pieces
 from leaffab.fabrication.kerf import check_features, kerf_for
-from leaffab.fabrication.marks import check_sheet, marks_for
+from leaffab.fabrication.bed import check_bed
+from leaffab.fabrication.marks import marks_for
 from leaffab.fabrication.names import crease_between, panel_label
 from leaffab.fabrication.panels import panel_pieces
 from leaffab.fabrication.stiffener import check_bond, pet_strips
@@ -175,9 +176,11 @@ def _fabricate(design, *, kerf_mm: float | None) -> Fabrication:
                          key=lambda p: abs(p.layer.index - lc.layer.index))
             check_bond(strips, frames, bonded.layer.name, bonded.pieces, design.pet, names=bonded.names)
 
-    marks = marks_for(outline.bounds, max((_label(design, s, kerf) for s in stack), key=len),
-                      hole_diameter_mm=fab.pin_diameter_mm + fab.pin_clearance_mm)
-    check_sheet(marks, fab.sheet_mm)
+    longest = max((_label(design, s, kerf) for s in stack), key=len)
+    marks = marks_for(outline.bounds, longest, hole_diameter_mm=fab.pin_diameter_mm + fab.pin_clearance_mm)
+    # the files are turned by 90 deg where that is what fits the bed (leaffab.fabrication.bed)
+    check_bed(outline.bounds, longest, hole_diameter_mm=fab.pin_diameter_mm + fab.pin_clearance_mm,
+              sheet_mm=fab.sheet_mm)
 
     def between(lc):
         per_panel = lc.layer.role == "panel" or (lc.layer.role == "adhesive" and lc.layer.name not in pet_glue)
@@ -192,20 +195,23 @@ def cut_outputs(design, *, formats=("dxf", "svg"), kerf_mm: float | None = None,
                 dxf_version: str = "R2010") -> dict[str, bytes]:
     """File name -> contents: ``<layer>.<fmt>`` for every layer and format, ``manifest.json`` and
     ``assembly.md``. ``fab`` reuses an already computed :func:`fabricate` result; ``dxf_version``
-    is the DXF writer's (see :func:`leaffab.writers.get_writer`)."""
+    is the DXF writer's (see :func:`leaffab.writers.get_writer`). The files are drawn from the shop
+    plan (:func:`leaffab.fabrication.shop.shop_plan`: placement on the bed, kiss cuts, test squares)."""
     from leaffab.fabrication.assembly import assembly_markdown
-    from leaffab.fabrication.layout import layer_drawing
+    from leaffab.fabrication.layout import sheet_drawing
     from leaffab.fabrication.manifest import manifest_json
+    from leaffab.fabrication.shop import shop_plan
     from leaffab.writers import get_writer
 
     if fab is None:
         fab = fabricate(design, kerf_mm=kerf_mm)
+    plan = shop_plan(fab)
     writers = {fmt: get_writer(fmt, dxf_version=dxf_version) for fmt in formats}
     out: dict[str, bytes] = {}
-    for lc in fab.compensated:
-        drawing = layer_drawing(fab, lc, label=_label(design, lc.layer, fab.kerf_mm))
+    for sheet in plan.sheets:
+        drawing = sheet_drawing(plan, sheet, label=_label(design, sheet.layer, fab.kerf_mm))
         for fmt in formats:
-            out[f"{lc.layer.name}.{fmt}"] = writers[fmt](drawing)
-    out["manifest.json"] = manifest_json(fab, formats=formats).encode()
-    out["assembly.md"] = assembly_markdown(fab).encode()
+            out[f"{sheet.name}.{fmt}"] = writers[fmt](drawing)
+    out["manifest.json"] = manifest_json(fab, formats=formats, plan=plan).encode()
+    out["assembly.md"] = assembly_markdown(fab, plan=plan).encode()
     return out

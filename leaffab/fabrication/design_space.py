@@ -1,6 +1,8 @@
 """Where a design family can be made: ``leaffab cut`` tried over the (L1, L2) plane for
-one n, with the design's own stack and fabrication settings on a sheet large enough, and for each
-design that is refused the physical reason, in a few words."""
+one n, with the design's own stack and fabrication settings, and for each design that is refused
+the physical reason, in a few words. The map answers for the design's own bed (``sheet_mm``, as
+drawn or turned by 90 deg); a design that cuts only on a bigger one is a class of its own,
+:data:`LARGER_BED`."""
 
 from __future__ import annotations
 
@@ -24,6 +26,8 @@ _REASONS = (
     ("overlap or touch", "PET strips overlap"),
     ("kerf", "feature below the kerf"),
 )
+LARGER_BED = "on a larger bed"
+"""The reason given for a design that cuts, but whose frame fits the bed in neither orientation."""
 
 
 @dataclass(frozen=True)
@@ -37,11 +41,18 @@ class SpacePoint:
 
     @property
     def cuts(self) -> bool:
+        """True when it cuts on the design's own bed."""
         return self.reason is None
+
+    @property
+    def cuts_on_larger_bed(self) -> bool:
+        return self.reason == LARGER_BED
 
 
 def reason_of(message: str) -> str:
     """A short name for the refusal ``message``."""
+    if message.startswith("[fabrication] sheet_mm"):
+        return LARGER_BED
     for needle, name in _REASONS:
         if needle in message:
             return name
@@ -49,19 +60,27 @@ def reason_of(message: str) -> str:
 
 
 def variant(design, L1_mm: float, L2_mm: float):
-    """``design`` with other L1, L2 (outer main crease scaled with L1) on a sheet large enough."""
+    """``design`` with other L1, L2 (outer main crease scaled with L1) on a sheet large enough
+    (the design's own bed is checked apart, :func:`try_cut`)."""
     p = design.pattern
     pattern = replace(p, L1_mm=float(L1_mm), L2_mm=float(L2_mm), outer_length_mm=float(L1_mm) * p.outer_length_mm / p.L1_mm)
     fab = replace(design.fabrication, sheet_mm=(1e4, 1e4))
     return replace(design, pattern=pattern, fabrication=fab, source=None)
 
 
-def try_cut(design) -> str | None:
-    """None if ``leaffab cut`` would write files for ``design``, else its error message."""
-    from leaffab.fabrication.cutset import fabricate
+def try_cut(design, *, bed_mm=None) -> str | None:
+    """None if ``leaffab cut`` would write files for ``design``, else its error message. With
+    ``bed_mm``, a design that cuts but whose frame fits that bed in neither orientation gets the
+    bed refusal's message (:func:`leaffab.fabrication.bed.check_bed`)."""
+    from leaffab.fabrication.bed import check_bed
+    from leaffab.fabrication.cutset import _label, fabricate
 
     try:
-        fabricate(design, suggest=False)
+        fab = fabricate(design, suggest=False)
+        if bed_mm is not None:
+            f = design.fabrication
+            check_bed(fab.plan.outline.bounds, max((_label(design, s, fab.kerf_mm) for s in fab.stack), key=len),
+                      hole_diameter_mm=f.pin_diameter_mm + f.pin_clearance_mm, sheet_mm=bed_mm)
     except LeaffabError as exc:
         return str(exc)
     return None
@@ -76,10 +95,16 @@ def cut_map(design, *, L1_mm=None, ratios=None) -> tuple[SpacePoint, ...]:
     for r in rs:
         for L1 in L1s:
             L2 = round(float(L1 * r), 3)
-            msg = try_cut(variant(design, float(L1), L2))
+            msg = try_cut(variant(design, float(L1), L2), bed_mm=design.fabrication.sheet_mm)
             out.append(SpacePoint(float(L1), L2, None if msg is None else reason_of(msg), msg))
     return tuple(out)
 
 
 def success_rate(points) -> float:
+    """Fraction of the points that cut on the design's own bed."""
     return sum(p.cuts for p in points) / len(points)
+
+
+def larger_bed_rate(points) -> float:
+    """Fraction of the points that cut only on a larger bed."""
+    return sum(p.cuts_on_larger_bed for p in points) / len(points)

@@ -1,5 +1,9 @@
 """``manifest.json``: what was cut, per layer and per PET crease (Contract), plus the
-numbers behind the comb gaps so a reviewer can redo them."""
+numbers behind the comb gaps so a reviewer can redo them, and the shop plan (docs/model.md §8):
+the placement on the bed, how each layer is cut (laser layers, depths, face up, mirrored, the
+starting laser settings, a small layer's patch), the weeding list with its steps, the pins and the
+PET bond check. Coordinates are those of the cut files (turned with the part when ``rotated_deg``
+is 90; a mirrored layer's file is the mirror image of its entry here)."""
 
 from __future__ import annotations
 
@@ -21,7 +25,18 @@ def _bbox(pieces):
     return [_r(b[:, 0].min()), _r(b[:, 1].min()), _r(b[:, 2].max()), _r(b[:, 3].max())]
 
 
-def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
+def _box(g):
+    return [_r(v) for v in g.bounds] if g is not None else None
+
+
+def manifest_dict(fab, *, formats=("dxf", "svg"), plan=None) -> dict:
+    from leaffab.fabrication.jig import pin_check
+    from leaffab.fabrication.layout import carrier_material, laser_params
+    from leaffab.fabrication.peel import bond_checks
+    from leaffab.fabrication.shop import shop_plan
+
+    plan = plan if plan is not None else shop_plan(fab)
+    pl = plan.placement
     d = fab.design
     layers = []
     for lc in fab.compensated:
@@ -33,9 +48,24 @@ def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
             "role": s.role,
             "files": [f"{s.name}.{f}" for f in formats],
             "pieces": len(lc.pieces),
-            "bbox_mm": _bbox(lc.pieces),
+            "bbox_mm": _bbox([pl.geom(p) for p in lc.pieces]),
             "z_mm": [_r(s.z_bottom_mm), _r(s.z_top_mm)],
         }
+        sheet = plan.sheet(s.name)
+        proc = sheet.process
+        carried = {"REGISTRATION", "ENGRAVE", "WINDOW", "FRAME"} if proc.carrier else set()
+        entry.update({
+            "sheet": proc.sheet,
+            "face_up": proc.face_up,
+            "mirrored": proc.mirrored,
+            "laser_layers": {"loose": list(proc.loose), "stack": list(proc.stack)},
+            "cut_kinds": {k: proc.kinds[k] for k in proc.laser_layers},
+            "laser": {k: vars(laser_params(d, carrier_material(plan) if k in carried else s.spec.material,
+                                           proc.kinds[k])) for k in proc.laser_layers},
+        })
+        if sheet.patch is not None:
+            entry["patch_mm"] = _box(sheet.patch)
+            entry["carrier_window_mm"] = _box(sheet.window)
         if lc.lines:
             entry["cut_lines"] = len(lc.lines)
         if lc.liner:
@@ -57,7 +87,8 @@ def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
             "toothed_layers": sorted(k for k, t in fab.plan.toothed[f.crease].items() if t),
             "gaps_mm": {k: _r(g.gap_mm) for k, g in fab.gaps[f.crease].items()},
         })
-    snips = next((lc.tabs for lc in fab.compensated if lc.layer.role == "stiffener"), ())
+    snips = next((tuple(tuple(pl.geom(t) for t in ts) for ts in lc.tabs)
+                  for lc in fab.compensated if lc.layer.role == "stiffener"), ())
     pet = [{
         "crease": st.frame.label,
         "covered_length_mm": _r(st.perforation.covered_length_mm),
@@ -67,22 +98,54 @@ def manifest_dict(fab, *, formats=("dxf", "svg")) -> dict:
         "cut_positions_mm": [[_r(a), _r(b)] for a, b in st.perforation.cuts],
         "tab_snip_lines_mm": [[[_r(x), _r(y)] for x, y in ln.coords] for ln in tabs],
     } for st, tabs in zip(fab.strips, snips or [()] * len(fab.strips))]
-    x0, y0, x1, y1 = fab.marks.frame_mm
+    x0, y0, x1, y1 = plan.marks.frame_mm
+    steps, items = plan.traveler
+    pins = pin_check(plan)
     return {
         "design": d.name,
         "units": "mm",
         "kerf_mm": fab.kerf_mm,
         "kerf_compensated": True,
         "sheet_mm": list(d.fabrication.sheet_mm),
+        "rotated_deg": pl.rotated_deg,
+        "mirror_axis_x_mm": float(plan.mirror_x_mm),
         "frame_mm": [_r(x0), _r(y0), _r(x1), _r(y1)],
-        "registration_holes_mm": [[_r(x), _r(y)] for x, y in fab.marks.holes],
+        "registration_holes_mm": [[_r(x), _r(y)] for x, y in plan.marks.holes],
+        "test_squares_mm": [_box(sq) for sq in plan.tests.squares],
+        "pins": {"pin_height_mm": pins.pin_height_mm, "top_of_sheets_mm": _r(pins.top_mm),
+                 "lowest_cut_mm": _r(pins.lowest_cut_mm), "lowest_cut": pins.lowest_cut,
+                 "head_clearance_mm": pins.head_clearance_mm, "head_gap_mm": _r(pins.head_gap_mm)},
+        "weeding": [{"layer": w.layer, "waste": w.what, "pieces": w.pieces, "area_mm2": _r(w.area_mm2),
+                     "step": steps.number(w.step)} for w in items],
+        "pet_bonds": [{"crease": c.crease, "fold_deg": _r(c.angle_deg), "rest_deg": _r(c.rest_deg),
+                       "moment_Nmm": _r(c.moment_Nmm), "bond_area_mm2": _r(c.bond_area_mm2),
+                       "peel_N_per_mm": c.peel_N_per_mm, "capacity_Nmm": _r(c.capacity_Nmm), "margin": _r(c.margin),
+                       "holds": c.holds} for c in bond_checks(fab)],
         "stable_psi_deg": [_r(math.degrees(fab.ranges.psi_open_rad)), _r(math.degrees(fab.ranges.psi_closed_rad))],
         "fold_margin_deg": d.fabrication.fold_margin_deg,
+        "adhesive_inset_mm": d.fabrication.adhesive_inset_mm,
         "layers": layers,
         "pet_creases": pet,
         "creases": creases,
     }
 
 
-def manifest_json(fab, *, formats=("dxf", "svg")) -> str:
-    return json.dumps(manifest_dict(fab, formats=formats), indent=2, allow_nan=False) + "\n"
+def manifest_json(fab, *, formats=("dxf", "svg"), plan=None) -> str:
+    return json.dumps(manifest_dict(fab, formats=formats, plan=plan), indent=2, allow_nan=False) + "\n"
+
+
+def manifest_notes(manifest: dict) -> list[str]:
+    """Notes for the user from a manifest's checks: pins too short for the stack, PET bonds that the
+    peel check finds too small."""
+    pins = manifest.get("pins")
+    out = []
+    if pins and pins["pin_height_mm"] < pins["top_of_sheets_mm"] + 0.5:
+        out.append(f"[fabrication] pin_height_mm {pins['pin_height_mm']:g}: shorter than the sheets on the pins "
+                   f"({pins['top_of_sheets_mm']:g} mm) plus 0.5 mm; see assembly.md, the pin jig")
+    weak = [b for b in manifest.get("pet_bonds", []) if not b["holds"]]
+    if not weak:
+        return out
+    worst = min(weak, key=lambda b: b["margin"])
+    return out + [f"the PET bonds of {len(weak)} strip(s) hold only {worst['margin']:.2f} of the moment their crease puts "
+            f"on them at {worst['fold_deg']:g} deg (peel strength {worst['peel_N_per_mm']:g} N/mm, [pet] "
+            "bond_peel_N_per_mm): see assembly.md, PET bonds"]

@@ -125,24 +125,28 @@ def _layers_section(fab, manifest) -> H.Section:
 def _space_section(design, progress) -> tuple[H.Section, dict]:
     """Where this design family cuts: ``leaffab cut`` tried on a grid of (L1, L2) for the design's n
     with its own stack and settings."""
-    from leaffab.fabrication.design_space import GRID_POINTS, cut_map, success_rate
+    from leaffab.fabrication.design_space import GRID_POINTS, cut_map, larger_bed_rate, success_rate
     from leaffab.report.space_figure import space_figure
 
     progress(f"report: design space ({GRID_POINTS ** 2} trial cuts)")
     points = cut_map(design)
     p = design.pattern
     svg = space_figure(points, n=p.n_cell, L1_mm=p.L1_mm, L2_mm=p.L2_mm)
-    rate = success_rate(points)
+    rate, larger = success_rate(points), larger_bed_rate(points)
+    bed = design.fabrication.sheet_mm
     body = (f"<p><code>leaffab cut</code> tried on a {GRID_POINTS} x {GRID_POINTS} grid of L1 = 40 to 150 mm and L2/L1 = 0.25 to 0.7 for "
-            f"n = {p.n_cell}, with this design's layers and fabrication settings on a sheet large enough: "
-            f"{100 * rate:.0f} % of them cut. A refused design is refused for a physical reason, which "
+            f"n = {p.n_cell}, with this design's layers and fabrication settings: {100 * rate:.0f} % of them cut on "
+            f"its bed ({bed[0]:g} x {bed[1]:g} mm, as drawn or turned by 90 deg), {100 * larger:.0f} % more only on "
+            "a larger bed. A refused design is refused for a physical reason, which "
             "<code>leaffab cut</code> names together with a change that makes it cut.</p>")
-    body += H.figure(svg, f"Designs that cut (green) and the reason for those that do not; the star is {design.name}.")
+    body += H.figure(svg, f"Designs that cut on this bed (green), on a larger bed only (amber), and the reason for "
+                     f"those that do not; the star is {design.name}.")
     refused = [q for q in points if not q.cuts]
     if refused:
         body += H.table(["L1", "L2", "reason"], [[f"{q.L1_mm:g} mm", f"{q.L2_mm:g} mm", q.reason] for q in refused])
-    data = {"n_cell": p.n_cell, "success_rate": rate,
-            "points": [{"L1_mm": q.L1_mm, "L2_mm": q.L2_mm, "cuts": q.cuts, "reason": q.reason} for q in points]}
+    data = {"n_cell": p.n_cell, "success_rate": rate, "larger_bed_rate": larger, "sheet_mm": list(bed),
+            "points": [{"L1_mm": q.L1_mm, "L2_mm": q.L2_mm, "cuts": q.cuts, "cuts_on_larger_bed": q.cuts_on_larger_bed,
+                        "reason": q.reason} for q in points]}
     return H.Section("design-space", "Where it can be made", body), data
 
 

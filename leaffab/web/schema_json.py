@@ -47,5 +47,5 @@ def section_json(s: Section) -> dict:
 
 
 def schema_json() -> dict:
-    """``{"sections": [...]}`` in the order of the design-file reference."""
-    return {"sections": [section_json(s) for s in SECTIONS]}
+    """``{"sections": [...]}`` in the order of the design-file reference (the sections the form edits)."""
+    return {"sections": [section_json(s) for s in SECTIONS if s.web]}

@@ -18,14 +18,14 @@ from leaffab.drawing import Circle, Drawing, Line, Polyline, Text
 VERSIONS = ("R2010", "R12")
 
 _ACI = {(255, 0, 0): 1, (255, 255, 0): 2, (0, 255, 0): 3, (0, 255, 255): 4, (0, 0, 255): 5,
-        (255, 0, 255): 6, (0, 0, 0): 7, (255, 255, 255): 7}
+        (255, 0, 255): 6, (0, 0, 0): 7, (255, 255, 255): 7, (255, 128, 0): 30}
 _DIGITS = 6
 """Coordinates are rounded to 1 nm so that float noise below that never reaches the file."""
 
 
 def _aci(rgb: tuple[int, int, int]) -> int:
-    """Nearest ACI index of a layer colour; other colours fall back to 7 (their true colour still
-    says exactly what they are)."""
+    """ACI index of a layer colour (orange is ACI 30, RGB 255 127 0); other colours fall back to 7
+    (their true colour still says exactly what they are)."""
     return _ACI.get(tuple(rgb), 7)
 
 

@@ -8,7 +8,14 @@ polylines and lines ``Type="Path"`` (``VertList`` of ``V x y`` vertices without 
 ``PrimList`` of ``L a b`` line primitives), circles ``Type="Ellipse"``, labels their glyph outlines
 (:mod:`leaffab.writers.textpaths`). Coordinates are mm, y up, moved so the drawing's lower-left
 corner is at the origin (the same shift on every layer, so layers still register).
-Power and speed are left to the user's material library.
+
+Each CutSetting carries, when the drawing layer has them (:class:`~leaffab.drawing.LaserParams`),
+``minPower``/``maxPower`` (percent), ``speed`` (mm/s) and ``numPasses``, in the element order of
+projects saved by LightBurn 1.4 (index, name, minPower, maxPower, minPower2, maxPower2, speed,
+numPasses, priority). The project opens with the ``VariableText`` and ``UIPrefs`` blocks such
+projects carry: the cut planner orders by layer first (``Optimize_ByLayer`` 0), then by shape
+priority (``Optimize_ByPriority`` 1), and cuts inner shapes first (``Optimize_InnerToOuter`` 1), so
+the layers run in the order leaffab lists them and a part is never freed before what lies inside it.
 """
 
 from __future__ import annotations
@@ -23,6 +30,14 @@ PALETTE = ((0, 0, 0), (0, 0, 255), (255, 0, 0), (0, 224, 0), (208, 208, 0), (255
 """LightBurn's first palette colours, by layer index (LightBurn documentation, "Color Palette")."""
 
 _DIGITS = 6
+
+UI_PREFS = (("Optimize_ByLayer", "0"), ("Optimize_ByGroup", "-1"), ("Optimize_ByPriority", "1"),
+            ("Optimize_WhichDirection", "0"), ("Optimize_InnerToOuter", "1"), ("Optimize_ByDirection", "0"),
+            ("Optimize_ReduceTravel", "1"), ("Optimize_HideBacklash", "0"), ("Optimize_ReduceDirChanges", "0"),
+            ("Optimize_ChooseCorners", "0"), ("Optimize_AllowReverse", "1"), ("Optimize_RemoveOverlaps", "0"),
+            ("Optimize_OptimalEntryPoint", "0"), ("Optimize_OverlapDist", "0.025"))
+"""The cut planner's preferences, the fourteen of LightBurn's own projects (their default values),
+in their order."""
 
 
 def palette_indices(colors) -> list[int]:
@@ -56,11 +71,23 @@ def render_lbrn2(drawing: Drawing) -> bytes:
 
     root = ET.Element("LightBurnProject", {"AppVersion": "1.7.00", "FormatVersion": "1", "MaterialHeight": "0",
                                            "MirrorX": "False", "MirrorY": "False"})
+    vt = ET.SubElement(root, "VariableText")
+    for tag, value in (("Start", "0"), ("End", "999"), ("Current", "0"), ("Increment", "1"), ("AutoAdvance", "0")):
+        ET.SubElement(vt, tag, {"Value": value})
+    prefs = ET.SubElement(root, "UIPrefs")
+    for tag, value in UI_PREFS:
+        ET.SubElement(prefs, tag, {"Value": value})
     indices = palette_indices(layer.color for layer in drawing.layers)
     for priority, (layer, index) in enumerate(zip(drawing.layers, indices)):
         cs = ET.SubElement(root, "CutSetting", {"type": "Cut"})
         ET.SubElement(cs, "index", {"Value": str(index)})
         ET.SubElement(cs, "name", {"Value": layer.name})
+        if layer.laser is not None:
+            power = fmt(layer.laser.power_pct, 3)
+            for tag in ("minPower", "maxPower", "minPower2", "maxPower2"):
+                ET.SubElement(cs, tag, {"Value": power})
+            ET.SubElement(cs, "speed", {"Value": fmt(layer.laser.speed_mm_s, 3)})
+            ET.SubElement(cs, "numPasses", {"Value": str(int(layer.laser.passes))})
         ET.SubElement(cs, "priority", {"Value": str(priority)})
     shape_id = 0
     for layer, index in zip(drawing.layers, indices):
@@ -86,7 +113,8 @@ def render_lbrn2(drawing: Drawing) -> bytes:
             ET.SubElement(s, "PrimList").text = "".join(
                 f"L{i} {(i + 1) % n}" for i in range(n if closed else n - 1))
     ET.SubElement(root, "Notes", {"ShowOnLoad": "0", "Notes": f"{drawing.title} (leaffab {__version__}); "
-                                  "1 unit = 1 mm; set power and speed per layer"})
+                                  "1 unit = 1 mm; the layers' speed and power are starting points to test on the "
+                                  "test squares (assembly.md), not settings"})
     ET.indent(root, space="    ")
     body = ET.tostring(root, encoding="utf-8", xml_declaration=False)
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + body + b"\n"

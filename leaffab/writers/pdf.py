@@ -1,7 +1,9 @@
 """PDF writer: one vector page at 1:1 for laser drivers that print from a PDF (Epilog, Trotec,
 Universal).
 
-The page is the drawing's extent in mm (``bounds_mm``), nothing is scaled or clipped, strokes are
+The page is the drawing's extent in mm (``bounds_mm``) with a :data:`PAGE_MARGIN_MM` margin on
+every side, so that no stroke (the sheet frame lies on the extent) is cut in half at the page edge
+when a driver prints it; nothing is scaled or clipped, strokes are
 hairlines (0.025 mm) in each layer's exact RGB colour, and labels are their glyph outlines
 (:mod:`leaffab.writers.textpaths`), stroked like every other line, so no font is embedded. Drawn with
 matplotlib's PDF backend (already a dependency; it writes exact-size vector pages), one
@@ -16,6 +18,9 @@ import io
 from leaffab.drawing import Circle, Drawing, Line, Polyline
 
 HAIRLINE_MM = 0.025
+PAGE_MARGIN_MM = 5.0
+"""Blank margin round the drawing's extent: printers and drivers do not print the page edge, and a
+line on it shows half its width."""
 MM_PER_INCH = 25.4
 PT_PER_INCH = 72.0
 
@@ -39,7 +44,9 @@ def render_pdf(drawing: Drawing, *, stroke_mm: float = HAIRLINE_MM) -> bytes:
 
     from leaffab.writers.textpaths import outline_text
 
+    m = PAGE_MARGIN_MM
     x0, y0, x1, y1 = drawing.bounds_mm
+    x0, y0, x1, y1 = x0 - m, y0 - m, x1 + m, y1 + m
     w, h = x1 - x0, y1 - y0
     lw = stroke_mm / MM_PER_INCH * PT_PER_INCH
     # matplotlib simplifies long open paths (128+ vertices) by default, dropping nearly collinear vertices

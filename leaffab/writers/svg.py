@@ -13,6 +13,9 @@ import svgwrite
 from leaffab.drawing import Circle, Drawing, Line, Polyline, Text, fmt
 
 HAIRLINE_MM = 0.025
+OPACITY_DIGITS = 10
+"""Decimals of a line's ``stroke-opacity``: Origami Simulator folds a crease to opacity x 180 deg,
+so 10 decimals hold the target angle to 2e-8 deg."""
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
 
 
@@ -52,7 +55,10 @@ def render_svg(drawing: Drawing, *, stroke_mm: float = HAIRLINE_MM, digits: int 
         for ent in layer.entities:
             if isinstance(ent, Line):
                 (ax, ay), (bx, by) = tx(ent.start), tx(ent.end)
-                g.add(dwg.line(start=(ax, ay), end=(bx, by)))
+                line = dwg.line(start=(ax, ay), end=(bx, by))
+                if ent.opacity is not None:
+                    line.attribs["stroke-opacity"] = fmt(ent.opacity, OPACITY_DIGITS)
+                g.add(line)
             elif isinstance(ent, Polyline):
                 # svgwrite rebuilds the points attribute from ``points`` when it serialises, so the
                 # formatted coordinates go there (as strings, to keep fmt's fixed format).
