@@ -13,39 +13,8 @@ follow the stack's roles, so another stack gets its own steps.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from leaffab.fabrication.process import ENGRAVE, KISS, LINER, THROUGH
-
-
-@dataclass(frozen=True)
-class Waste:
-    """The loose waste a layer's cut leaves: ``chips`` bits of material not joined to the sheet
-    around the part, the smallest ``smallest_mm2``."""
-
-    chips: int
-    smallest_mm2: float
-
-
-def layer_waste(lc, frame_mm, kerf_mm: float) -> Waste:
-    """Loose waste of one kerf-compensated layer ``lc``: the beam burns half a kerf on each side
-    of every path, so material is left between pieces only where their paths are more than a kerf
-    apart; what is left there and does not reach the sheet's edge falls out as a chip. (Cut waste
-    outlines, as round the PET strips, are chips themselves.)"""
-    import shapely
-    from shapely.geometry import box
-
-    h = kerf_mm / 2
-    sheet = box(*frame_mm)
-    if lc.waste:
-        loose = [w.buffer(-h, join_style="mitre") if h > 0 else w for w in lc.waste]
-    else:
-        burnt = shapely.union_all([p.buffer(h, join_style="mitre") if h > 0 else p for p in lc.pieces])
-        rest = sheet.difference(burnt)
-        loose = [p for p in getattr(rest, "geoms", [rest]) if not p.intersects(sheet.exterior)]
-    # specks below 0.01 mm^2 are where two burn bands almost meet: ash, not a chip to weed
-    loose = [p for p in loose if p.area >= 0.01]
-    return Waste(len(loose), min((p.area for p in loose), default=0.0))
 
 
 DEPTH = {THROUGH: "through", KISS: "kiss cut", LINER: "liner only", ENGRAVE: "engrave"}
