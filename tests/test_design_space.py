@@ -130,5 +130,28 @@ def test_report_maps_where_the_design_family_cuts_with_the_design_marked():
     assert data["n_cell"] == 5 and len(data["points"]) == 25  # 5 x 5
     assert {(p["L1_mm"], p["L2_mm"]) for p in data["points"]} >= {(40.0, 10.0), (150.0, 105.0)}
     assert data["success_rate"] == sum(p["cuts"] for p in data["points"]) / 25
+    assert data["larger_bed_rate"] == sum(p["cuts_on_larger_bed"] for p in data["points"]) / 25
+    assert data["sheet_mm"] == [610.0, 457.0] and "on its bed (610 x 457 mm" in section.body
     assert section.title == "Where it can be made"
     assert '<img src="data:image/svg+xml;base64,' in section.body and "the star is paper-prototype" in section.body
+
+
+def test_the_map_answers_for_the_designs_own_bed_with_a_larger_bed_as_a_class_of_its_own(tmp_path):
+    from dataclasses import replace
+
+    from leaffab.design import load_design
+    from leaffab.fabrication.design_space import LARGER_BED, cut_map
+
+    base = load_design(template_path("paper-prototype"))
+    d = replace(base, fabrication=replace(base.fabrication, sheet_mm=(400.0, 400.0)))
+    points = cut_map(d, L1_mm=[40.0, 150.0], ratios=[0.43])
+    assert [p.reason for p in points] == [None, LARGER_BED]
+    assert points[1].cuts_on_larger_bed and not points[1].cuts
+    assert "turned by 90 deg" in points[1].message  # the bed refusal names both orientations
+    for k, p in enumerate(points):
+        data = _data(5, p.L1_mm, p.L2_mm / p.L1_mm)
+        data["fabrication"]["sheet_mm"] = [400.0, 400.0]
+        assert main(["cut", str(_write(tmp_path / f"d{k}", data)), "-o", str(tmp_path / f"o{k}")]) == (0 if p.cuts else 2)
+    # and on a bed large enough it cuts
+    data = _data(5, 150.0, 0.43)
+    assert main(["cut", str(_write(tmp_path / "big", data)), "-o", str(tmp_path / "ob")]) == 0

@@ -266,3 +266,49 @@ def test_rabbit_ear_finds_kawasaki_everywhere_and_maekawa_failing_only_at_the_ce
     centre = int(np.argmax(degree))
     assert degree[centre] == 10  # O of the n = 5 prototype
     assert got == {"kawasaki": [], "maekawa": [centre]}
+
+
+def _svg_opacities(path):
+    """(assignment, (x1, y1), (x2, y2), stroke-opacity) of every crease line of the SVG."""
+    colour = {"#ff0000": "M", "#0000ff": "V", "#000000": "B"}
+    out = []
+    for g in ET.parse(path).getroot().iter(SVG + "g"):
+        for ln in g.iter(SVG + "line"):
+            op = ln.get("stroke-opacity")
+            out.append((colour[g.get("stroke")], (float(ln.get("x1")), float(ln.get("y1"))),
+                        (float(ln.get("x2")), float(ln.get("y2"))), None if op is None else float(op)))
+    return out
+
+
+@pytest.mark.parametrize("template", ["paper-prototype", "theory-identical-kappa"])
+@pytest.mark.parametrize("state", ["closed", "full"])
+def test_svg_carries_the_fold_files_target_angles_as_origami_simulator_reads_them(tmp_path, run_cli, template, state):
+    # Origami Simulator's SVG import (its js/pattern.js): a mountain folds to -opacity x 180 deg, a valley
+    # to +opacity x 180 deg, the opacity being the line's opacity times its stroke-opacity (1 where absent),
+    # read per line. Read back that way, the SVG folds to the FOLD file's edges_foldAngle, matched by the
+    # line's end points, to 1e-7 deg (10 decimals of opacity), while its vertices keep Kawasaki at 1e-6.
+    svg = tmp_path / "p.svg"
+    code, _, err = run_cli("pattern", _templates()[template], "-o", tmp_path / "p.fold", "--svg", svg,
+                           "--fold-to", state)
+    assert code == 0, err
+    fold = json.loads((tmp_path / "p.fold").read_text())
+    root = ET.parse(svg).getroot()
+    lines = _svg_opacities(svg)
+    assert all(op is None for asg, _a, _b, op in lines if asg == "B")
+    creases = [(asg, a, b, op) for asg, a, b, op in lines if asg != "B"]
+    assert creases and all(op is not None and 0 < op <= 1 for *_x, op in creases)
+    # the FOLD edges by their lengths and directions: the SVG flips y, so match on length and |angle|
+    vb = [float(v) for v in root.get("viewBox").split()]
+    v = fold["vertices_coords"]
+    xs, ys = [p[0] for p in v], [p[1] for p in v]
+    x0, y1 = min(xs) - 5.0, max(ys) + 5.0  # pattern.svg's 5 mm margin (leaffab.pattern.svg.MARGIN_MM)
+    assert vb[2] == pytest.approx(max(xs) - min(xs) + 10.0, abs=1e-4)  # the viewBox carries 4 decimals
+    edges = {}
+    for (a, b), ang in zip(fold["edges_vertices"], fold["edges_foldAngle"]):
+        key = tuple(sorted([(round(v[a][0] - x0, 5), round(y1 - v[a][1], 5)), (round(v[b][0] - x0, 5),
+                                                                                    round(y1 - v[b][1], 5))]))
+        edges[key] = ang
+    for asg, a, b, op in creases:
+        key = tuple(sorted([(round(a[0], 5), round(a[1], 5)), (round(b[0], 5), round(b[1], 5))]))
+        target = {"M": -180.0, "V": 180.0}[asg] * op
+        assert target == pytest.approx(edges[key], abs=1e-7)
