@@ -86,14 +86,14 @@ def _mirrored(ent, xc: float):
         return Line(m(ent.start), m(ent.end), ent.opacity)
     if isinstance(ent, Circle):
         return Circle(m(ent.center), ent.radius)
-    # text stays readable: its extent is mirrored, not its glyphs (measured as the outline writers draw it)
-    from leaffab.writers.textpaths import text_polylines
-
-    xs = [x for pl in text_polylines(Text((0.0, 0.0), ent.text, ent.height_mm)) for x, _ in pl.points]
-    width = max(max(xs, default=0.0), _CHAR_WIDTH * ent.height_mm * len(ent.text))
+    # text stays readable: its extent is mirrored, not its glyphs; the extent is estimated a quarter
+    # wider than the frame's sizing estimate (DejaVu Sans runs about 5 % wider), so the mirrored label
+    # ends clear of the hole it started beside (measuring the glyphs would import matplotlib here)
+    width = TEXT_WIDE * _CHAR_WIDTH * ent.height_mm * len(ent.text)
     return Text((2 * xc - ent.insert[0] - width, ent.insert[1]), ent.text, ent.height_mm)
 
 
+TEXT_WIDE = 1.25
 CORNER_MM = 5.0
 
 

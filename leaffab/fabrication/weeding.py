@@ -22,6 +22,10 @@ from shapely.geometry import Point, box
 
 MIN_BURN_MM = 1e-6
 """Half-width of the burn of a path when the kerf is 0: the path still parts the sheet."""
+SPOT_SEGMENTS = 8
+"""Segments per quarter circle of the round spot's arcs at path corners (shapely's default): where
+two pieces' paths run one kerf apart, their burns just meet, and a coarser arc would open or close
+such a link and so join or part two pieces of waste."""
 SPECK_MM2 = 0.01
 """Pieces smaller than this are where two burns almost meet: ash, not a piece to weed."""
 
@@ -42,16 +46,16 @@ def burn(paths, half_kerf_mm: float):
     """The region the beam removes along ``paths`` (Polygons: their rings; LineStrings; and
     ``(centre, radius)`` circles)."""
     h = max(half_kerf_mm, MIN_BURN_MM)
-    zones = []
+    lines = []
     for g in paths:
         if isinstance(g, tuple):
             (c, r) = g
-            zones.append(Point(c).buffer(r, quad_segs=32).exterior.buffer(h))
+            lines.append(Point(c).buffer(r, quad_segs=32).exterior)
         elif g.geom_type == "Polygon":
-            zones += [r.buffer(h) for r in (g.exterior, *g.interiors)]
+            lines += [g.exterior, *g.interiors]
         else:
-            zones.append(g.buffer(h))
-    return shapely.union_all(zones) if zones else None
+            lines.append(g)
+    return shapely.union_all(shapely.buffer(lines, h, quad_segs=SPOT_SEGMENTS)) if lines else None
 
 
 def pieces_left(material, paths, half_kerf_mm: float):
@@ -64,7 +68,8 @@ def pieces_left(material, paths, half_kerf_mm: float):
 def classify(piece, *, parts_union, sheet_edge, holes, leaf, tests) -> str:
     """``part``, ``sheet`` (round the leaf, reaching the sheet's edge), ``disc``, ``band`` (waste
     inside the leaf), ``test`` (waste in a test square) or ``chip`` (any other waste)."""
-    if parts_union is not None and piece.intersection(parts_union).area > 0.5 * piece.area:
+    if (parts_union is not None and parts_union.intersects(piece)
+            and piece.intersection(parts_union).area > 0.5 * piece.area):
         return "part"
     if piece.distance(sheet_edge) < 1e-6:
         return "sheet"
@@ -94,6 +99,8 @@ def _sheet_pieces(plan, sheet, material, names, *, extra_paths=(), parts=None):
         paths.append(plan.frame_path)
     parts = sheet.parts + sheet.test_parts if parts is None else parts
     pu = shapely.union_all(list(parts)) if parts else None
+    if pu is not None:
+        shapely.prepare(pu)
     edge = material.exterior
     holes = [(c, plan.hole_path_radius_mm) for c in plan.holes]
     return [(classify(p, parts_union=pu, sheet_edge=edge, holes=holes, leaf=plan.outline, tests=plan.tests.squares), p)
