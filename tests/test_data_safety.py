@@ -202,8 +202,8 @@ def test_non_finite_flags_are_refused(run_cli, option, value):
 
 def test_build_at_kilometre_creases_is_refused_before_any_geometry(run_cli, tmp_path):
     d = tmp_path / "big.toml"
+    # (the outer main crease follows L1)
     d.write_text(design_text(**{"L1_mm = 70.0": "L1_mm = 1e6", "L2_mm = 30.0": "L2_mm = 1e6",
-                                "outer_length_mm = 70.0": "outer_length_mm = 1e6",
                                 'data = "../calibration/pet-crease-cyclic-100.csv"': f'data = "{CSV}"'}))
     refused(run_cli, "build", d, "-o", tmp_path / "out", mentions="more than the limit of", folder=tmp_path)
 
@@ -250,7 +250,7 @@ def write(tmp_path, text: str, name: str = "d.toml") -> Path:
 
 
 @pytest.mark.parametrize("line,new,key", [
-    ("outer_length_mm = 70.0", "outer_length_mm = 1e-3", "outer_length_mm"),
+    ("L2_mm = 30.0", "L2_mm = 30.0\nouter_length_mm = 1e-3", "outer_length_mm"),
     ("L2_mm = 30.0", "L2_mm = 0.01", "L2_mm"),
     ("kappa_per_width = 0.76", "kappa_per_width = 1e308", "kappa_per_width"),
     ("kappa_per_width = 0.76", "kappa_per_width = nan", "kappa_per_width"),
