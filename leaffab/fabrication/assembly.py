@@ -58,7 +58,7 @@ def _weed(items, layer, step, *, kept=False) -> str:
 def traveler(plan):
     """(steps as (section, key, text), weeding items) of a shop plan; the step numbers are the
     positions in the list."""
-    from leaffab.fabrication.jig import pin_check, pin_notes
+    from leaffab.fabrication.jig import ENGAGE_MM, pin_check, pin_notes
     from leaffab.fabrication.weeding import weeding_items
 
     fab = plan.fab
@@ -81,7 +81,7 @@ def traveler(plan):
               f"dowel pins, removable: they slide into the holes by hand, which hold them to "
               f"{f.pin_clearance_mm / 2:g} mm, so pulling and putting them back never moves them. They stand "
               f"{f.pin_height_mm:g} mm above the board (`pin_height_mm`): above all that goes on them "
-              f"({pins.top_mm:.2f} mm, plus {0.5:g} mm to hold the last sheet), and {pins.head_gap_mm:.2f} mm below the "
+              f"({pins.top_mm:.2f} mm, plus {ENGAGE_MM:g} mm to hold the last sheet), and {pins.head_gap_mm:.2f} mm below the "
               f"laser head over the lowest sheet cut while they are in ({pins.lowest_cut}, "
               f"{pins.lowest_cut_mm:.3f} mm up; `head_clearance_mm` {f.head_clearance_mm:g}). Three holes at three "
               "corners fit one way round only: a sheet that is turned over goes on only if its file is mirrored for "

@@ -57,6 +57,7 @@ def manifest_dict(fab, *, formats=("dxf", "svg"), plan=None) -> dict:
         entry.update({
             "sheet": proc.sheet,
             "face_up": proc.face_up,
+            "liner": proc.liner,
             "mirrored": proc.mirrored,
             "laser_layers": {"loose": list(proc.loose), "stack": list(proc.stack)},
             "cut_kinds": {k: proc.kinds[k] for k in proc.laser_layers},
@@ -137,11 +138,13 @@ def manifest_json(fab, *, formats=("dxf", "svg"), plan=None) -> str:
 def manifest_notes(manifest: dict) -> list[str]:
     """Notes for the user from a manifest's checks: pins too short for the stack, PET bonds that the
     peel check finds too small."""
+    from leaffab.fabrication.jig import ENGAGE_MM
+
     pins = manifest.get("pins")
     out = []
-    if pins and pins["pin_height_mm"] < pins["top_of_sheets_mm"] + 0.5:
+    if pins and pins["pin_height_mm"] < pins["top_of_sheets_mm"] + ENGAGE_MM:
         out.append(f"[fabrication] pin_height_mm {pins['pin_height_mm']:g}: shorter than the sheets on the pins "
-                   f"({pins['top_of_sheets_mm']:g} mm) plus 0.5 mm; see assembly.md, the pin jig")
+                   f"({pins['top_of_sheets_mm']:g} mm) plus {ENGAGE_MM:g} mm; see assembly.md, the pin jig")
     weak = [b for b in manifest.get("pet_bonds", []) if not b["holds"]]
     if not weak:
         return out

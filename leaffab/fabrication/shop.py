@@ -12,7 +12,7 @@ and the patch and window of a small loose layer.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -70,7 +70,6 @@ class ShopPlan:
     holes: tuple
     hole_path_radius_mm: float
     frame_path: Polygon
-    extra: dict = field(default_factory=dict)
 
     @property
     def marks(self):
@@ -258,4 +257,4 @@ def shop_plan(fab) -> ShopPlan:
     m = pl.marks
     x0, y0, x1, y1 = m.frame_mm
     return ShopPlan(fab, pl, tests, outline, tuple(sheets), tuple(m.holes), m.hole_radius_mm - h,
-                    box(x0 - h, y0 - h, x1 + h, y1 + h), {"snips": {s.name: s.snips for s in sheets if s.snips}})
+                    box(x0 - h, y0 - h, x1 + h, y1 + h))
