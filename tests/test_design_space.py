@@ -140,7 +140,7 @@ def test_the_map_answers_for_the_designs_own_bed_with_a_larger_bed_as_a_class_of
     from dataclasses import replace
 
     from leaffab.design import load_design
-    from leaffab.fabrication.design_space import LARGER_BED, cut_map
+    from leaffab.asbuilt.design_space import LARGER_BED, cut_map
 
     base = load_design(template_path("paper-prototype"))
     d = replace(base, fabrication=replace(base.fabrication, sheet_mm=(400.0, 400.0)))

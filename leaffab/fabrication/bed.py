@@ -89,11 +89,11 @@ class Placement:
 
 
 def placement_for(fab) -> Placement:
-    """The placement of :func:`leaffab.fabrication.cutset.fabricate`'s result on its bed."""
-    from leaffab.fabrication.cutset import _label
+    """The placement of :func:`leaffab.asbuilt.fabricate`'s result on its bed."""
+    from leaffab.fabrication.cutset import layer_label
 
     d = fab.design
-    longest = max((_label(d, s, fab.kerf_mm) for s in fab.stack), key=len)
+    longest = max((layer_label(d, s, fab.kerf_mm) for s in fab.stack), key=len)
     f = d.fabrication
     beds = needed_beds(fab.plan.outline.bounds, longest, hole_diameter_mm=f.pin_diameter_mm + f.pin_clearance_mm)
     deg = choose_rotation(beds, f.sheet_mm)

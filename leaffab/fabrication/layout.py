@@ -16,7 +16,7 @@ from shapely.geometry.polygon import orient
 
 from leaffab.drawing import (BLACK, BLUE, CYAN, GREEN, MAGENTA, ORANGE, RED, YELLOW, Circle, Drawing, DrawingLayer,
                              LaserParams, Line, Polyline, Text)
-from leaffab.fabrication.marks import _CHAR_WIDTH, SCALE_MM, TEXT_HEIGHT_MM
+from leaffab.fabrication.marks import CHAR_WIDTH, SCALE_MM, TEXT_HEIGHT_MM
 
 COLORS = {"REGISTRATION": MAGENTA, "CUT": RED, "FRAME": BLUE, "ENGRAVE": BLACK, "LINER": GREEN, "KISS": ORANGE,
           "TEST": CYAN, "WINDOW": YELLOW}
@@ -89,7 +89,7 @@ def _mirrored(ent, xc: float):
     # text stays readable: its extent is mirrored, not its glyphs; the extent is estimated a quarter
     # wider than the frame's sizing estimate (DejaVu Sans runs about 5 % wider), so the mirrored label
     # ends clear of the hole it started beside (measuring the glyphs would import matplotlib here)
-    width = TEXT_WIDE * _CHAR_WIDTH * ent.height_mm * len(ent.text)
+    width = TEXT_WIDE * CHAR_WIDTH * ent.height_mm * len(ent.text)
     return Text((2 * xc - ent.insert[0] - width, ent.insert[1]), ent.text, ent.height_mm)
 
 

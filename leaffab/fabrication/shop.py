@@ -2,7 +2,7 @@
 layer, with what they cut free; the one place that the drawings (:mod:`.layout`), the weeding list
 (:mod:`.weeding`), ``manifest.json`` and ``assembly.md`` take them from.
 
-:func:`shop_plan` adds to the kerf-compensated layers of :func:`~leaffab.fabrication.cutset.fabricate`:
+:func:`shop_plan` adds to the kerf-compensated layers of :func:`leaffab.asbuilt.fabricate`:
 the placement on the bed (turned by 90 deg where that fits, :mod:`.bed`), the test squares
 (:mod:`.testcut`), the cuts across the crease bands' ends at the leaf's edge on every paper layer
 (so each band's waste comes free inside the leaf), the kiss cut of the liner film along the band
