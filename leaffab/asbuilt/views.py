@@ -59,7 +59,7 @@ def fabricate(design, *, kerf_mm: float | None = None, suggest: bool = True, as_
         ab = solve(d) if ab is None else ab
         from leaffab.fabrication.cutset import leaf_layers
 
-        return leaf_layers(ab.require_plan(), ab.covers, ab.springs.perforations, kerf_mm=kerf_mm)
+        return leaf_layers(ab.require_plan(), ab.covers, ab.springs.perforations, kerf_mm=kerf_mm, springs=ab.springs)
 
     with naming_design_file(design):
         try:

@@ -19,8 +19,9 @@ __all__ = ["Fabrication", "LayerCut", "cut_outputs", "layer_label", "leaf_layers
 
 @dataclass(frozen=True, eq=False)
 class Fabrication:
-    """Everything :func:`fabricate` computed; ``nominal`` is the designed (as-cut) geometry,
-    ``compensated`` what goes into the files."""
+    """Everything :func:`leaffab.asbuilt.fabricate` computed; ``nominal`` is the designed (as-cut)
+    geometry, ``compensated`` what goes into the files; ``springs`` the crease springs of the
+    laminate as cut (the PET bond check's moments, :mod:`.peel`), None when not given."""
 
     design: object
     pattern: object
@@ -36,6 +37,7 @@ class Fabrication:
     nominal: tuple[LayerCut, ...]
     compensated: tuple[LayerCut, ...]
     plan: object = None
+    springs: object = None
 
 
 def layer_label(design, layer, kerf_mm: float) -> str:
@@ -44,13 +46,15 @@ def layer_label(design, layer, kerf_mm: float) -> str:
     return f"{s.name} - {s.material} - {s.thickness_mm:g} mm - {design.name} - kerf {kerf_mm:g} mm"
 
 
-def leaf_layers(plan, covers: dict, perforations: dict, *, kerf_mm: float | None = None) -> Fabrication:
+def leaf_layers(plan, covers: dict, perforations: dict, *, kerf_mm: float | None = None,
+                springs=None) -> Fabrication:
     """Build every layer of the leaf of ``plan`` (docs/model.md §8) and compensate it for the kerf.
 
     ``plan`` and ``covers`` are the crease plan and PET covers of the laminate as cut and
     ``perforations`` (crease -> :class:`~leaffab.pattern.perforation.Perforation`) the PET cuts on
     them, all from the as-built model (:func:`leaffab.asbuilt.solve`); :func:`leaffab.asbuilt.fabricate`
-    is the design-level entry point. ``kerf_mm`` overrides ``[fabrication].kerf_mm``. Raises
+    is the design-level entry point. ``springs`` (the as-built model's crease springs) go with the
+    result for the PET bond check. ``kerf_mm`` overrides ``[fabrication].kerf_mm``. Raises
     :class:`LeaffabError` naming the crease and layer where the comb cannot be collision-free, the
     feature the kerf would erase, or the sheet size the part needs.
     """
@@ -98,7 +102,7 @@ def leaf_layers(plan, covers: dict, perforations: dict, *, kerf_mm: float | None
 
     nominal, compensated = finish_layers(nominal, kerf_mm=kerf, between=between)
     return Fabrication(design, pattern, frames, stack, ranges, gaps, half_widths, layouts, strips, marks, kerf,
-                       nominal, compensated, plan)
+                       nominal, compensated, plan, springs)
 
 
 def cut_outputs(design, *, fab: Fabrication, formats=("dxf", "svg"), dxf_version: str = "R2010") -> dict[str, bytes]:

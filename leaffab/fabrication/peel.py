@@ -43,12 +43,16 @@ class BondCheck:
 
 
 def bond_checks(fab) -> tuple[BondCheck, ...]:
-    """One :class:`BondCheck` per PET strip of a fabrication, in crease order."""
+    """One :class:`BondCheck` per PET strip of a fabrication, in crease order, with the springs of
+    the laminate as cut that the fabrication carries (:func:`leaffab.asbuilt.fabricate`)."""
     from leaffab.fabrication.collision import pet_adhesive_names
 
     glue_names = pet_adhesive_names(fab.stack)
     glue = next((lc for lc in fab.nominal if lc.layer.name in glue_names), None)
-    springs = fab.plan.springs
+    springs = fab.springs
+    if springs is None and fab.strips:
+        raise ValueError("the PET bond check needs the crease springs: fabricate the design with "
+                         "leaffab.asbuilt.fabricate, or pass springs= to leaf_layers")
     peel = fab.design.pet.bond_peel_N_per_mm
     out = []
     for st in fab.strips:
