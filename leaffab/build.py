@@ -43,7 +43,7 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
     pattern`` (None: the closed stable state); ``space_grid`` the report's design-space grid. The
     design's laminate is solved once (:func:`leaffab.asbuilt.solve`) and every output uses it."""
     from leaffab.asbuilt import fabricate, solve
-    from leaffab.exports.fold_target import chosen_fold_target, target_fold_json
+    from leaffab.exports.fold_target import chosen_fold_target, target_fold_angles_rad, target_fold_json
     from leaffab.fabrication.cutset import cut_outputs
     from leaffab.pattern import pattern_for
     from leaffab.pattern.svg import crease_pattern_svg
@@ -61,7 +61,8 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
         notes.append(note)
     outputs = {
         "pattern.fold": target_fold_json(pattern, target, title=title).encode(),
-        "pattern.svg": crease_pattern_svg(pattern, title=title, target=target),
+        "pattern.svg": crease_pattern_svg(pattern, title=title,
+                                          fold_angles_rad=target_fold_angles_rad(pattern, target.psi_rad)),
     }
     progress("cut files")
     fab = fabricate(design, as_built=ab)

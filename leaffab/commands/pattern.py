@@ -70,6 +70,9 @@ def run(args) -> int:
             target, note = _target(design, None)
             if note:
                 print(f"leaffab: note: {note} (the SVG's fold angles)", file=sys.stderr)
-        outputs[args.svg] = crease_pattern_svg(pattern, title=title, target=target)
+        from leaffab.exports.fold_target import target_fold_angles_rad
+
+        outputs[args.svg] = crease_pattern_svg(pattern, title=title,
+                                               fold_angles_rad=target_fold_angles_rad(pattern, target.psi_rad))
     atomic.write_many(outputs, protect=common.inputs(args, design))
     return 0

@@ -44,14 +44,12 @@ DIGITS = 7
 flat-foldability checks at 1e-6 rad (Rabbit Ear's default) see the exact Miura vertices."""
 
 
-def crease_pattern_svg(pattern: CreasePattern, *, title: str = "leaf-out crease pattern", target=None) -> bytes:
-    """:func:`crease_pattern_drawing` as SVG bytes, at :data:`DIGITS` decimals; ``target`` (a
-    :class:`~leaffab.exports.fold_target.FoldTarget`, as the FOLD file's) gives the fold angles."""
+def crease_pattern_svg(pattern: CreasePattern, *, title: str = "leaf-out crease pattern",
+                       fold_angles_rad=None) -> bytes:
+    """:func:`crease_pattern_drawing` as SVG bytes, at :data:`DIGITS` decimals; ``fold_angles_rad``
+    (one per edge, the FOLD file's: :func:`leaffab.exports.fold_target.target_fold_angles_rad`)
+    gives the lines their opacity. The caller computes them, since the fold target is the energy
+    landscape's and the pattern layer sits below it."""
     from leaffab.writers.svg import render_svg
 
-    angles = None
-    if target is not None:
-        from leaffab.exports.fold_target import target_fold_angles_rad
-
-        angles = target_fold_angles_rad(pattern, target.psi_rad)
-    return render_svg(crease_pattern_drawing(pattern, title=title, fold_angles_rad=angles), digits=DIGITS)
+    return render_svg(crease_pattern_drawing(pattern, title=title, fold_angles_rad=fold_angles_rad), digits=DIGITS)
