@@ -54,18 +54,23 @@ def state_edges(kind: str, gap_mm: float, depth_mm: float) -> tuple[float, float
 
 
 
-def tooth_zone(frame, half_width_mm: float, others, outline: Polygon, *, clearance_mm: float) -> tuple[float, float]:
+def tooth_zone(frame, half_width_mm: float, others, outline: Polygon, *, clearance_mm: float,
+               bands=None) -> tuple[float, float]:
     """The part of the crease where its band (``|y| <= half_width_mm``) is clear of every other
     crease's band (``others``: (frame, half width) pairs) and inside the leaf, shortened by the
-    cutting clearance at each end."""
+    cutting clearance at each end. ``bands`` may give the others' bands (``other.rect(0, length,
+    -h, h)``, in the order of ``others``), so a plan draws each band once instead of once per crease."""
+    import numpy as np
+
     L = frame.length_mm
     band = frame.rect(0.0, L, -half_width_mm, half_width_mm)
     start, end = 0.0, L
     blockers = [band.difference(outline)]
-    for other, h in others:
-        ob = other.rect(0.0, other.length_mm, -h, h)
-        if ob.intersects(band):
-            blockers.append(band.intersection(ob))
+    if bands is None:
+        bands = [other.rect(0.0, other.length_mm, -h, h) for other, h in others]
+    bands = np.asarray(bands, dtype=object)
+    for ob in bands[shapely.intersects(bands, band)] if len(bands) else ():
+        blockers.append(band.intersection(ob))
     for geom in blockers:
         for part in getattr(geom, "geoms", [geom]):
             pts = shapely.get_coordinates(part)
@@ -111,10 +116,10 @@ def crease_cut(frame, layout: CombLayout, *, gap_mm: float, depth_mm: float, sid
         layout = CombLayout((), layout.s_range)
     kinds = column_kinds(layout)
     bounds = (-extend_start_mm,) + layout.boundaries + (frame.length_mm + extend_end_mm,)
-    parts = []
+    rects = []  # (s0, s1, y0, y1) in the crease frame
     for k, kind in enumerate(kinds):
         eL, eR = state_edges(kind, gap_mm, depth_mm)
-        parts.append(frame.rect(bounds[k] - EPS_MM, bounds[k + 1] + EPS_MM, eR, eL))
+        rects.append((bounds[k] - EPS_MM, bounds[k + 1] + EPS_MM, eR, eL))
     sc = side_clearance_mm
     for k in range(1, len(kinds)):
         lP, rP = state_edges(kinds[k - 1], gap_mm, depth_mm)
@@ -126,8 +131,8 @@ def crease_cut(frame, layout: CombLayout, *, gap_mm: float, depth_mm: float, sid
         for left_edge, right_edge in ((lP, rQ), (lQ, rP)):
             if left_edge - right_edge < sc:
                 lo, hi = sorted((left_edge, right_edge))
-                parts.append(frame.rect(c - sc / 2, c + sc / 2, lo - sc, hi + sc))
-    return shapely.union_all(parts)
+                rects.append((c - sc / 2, c + sc / 2, lo - sc, hi + sc))
+    return shapely.union_all(frame.rects(rects))
 
 
 def band_half_width_mm(gaps: dict[str, float], toothed: dict[str, bool], depth_mm: float) -> float:

@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from shapely.geometry import LineString, Point, Polygon
+from shapely.geometry import LineString, Polygon
 
 from leaffab.pattern.geometry import crease_edges
 
@@ -52,6 +52,16 @@ class CreaseFrame:
     def rect(self, s0: float, s1: float, y0: float, y1: float) -> Polygon:
         return Polygon(self.to_global([s0, s1, s1, s0], [y0, y0, y1, y1]))
 
+    def rects(self, boxes) -> np.ndarray:
+        """:meth:`rect` of every (s0, s1, y0, y1) of ``boxes`` in one vectorised call: the same
+        corners (the same arithmetic as :meth:`to_global`), as an array of polygons."""
+        import shapely
+
+        b = np.asarray(boxes, dtype=float).reshape(-1, 4)
+        s = b[:, [0, 1, 1, 0]]
+        y = b[:, [2, 2, 3, 3]]
+        return shapely.polygons(self.to_global(s, y))
+
     @property
     def line(self) -> LineString:
         return LineString([self.origin, self.origin + self.length_mm * self.u])
@@ -59,7 +69,9 @@ class CreaseFrame:
 
 def crease_frames(pattern) -> tuple[CreaseFrame, ...]:
     """Frames of the creases, in crease order (:func:`crease_edges`)."""
-    faces = pattern.panel_polygons()
+    import shapely
+
+    faces = np.asarray(pattern.panel_polygons(), dtype=object)
     v = pattern.vertices_mm
     out = []
     for i, e in enumerate(crease_edges(pattern)):
@@ -72,10 +84,12 @@ def crease_frames(pattern) -> tuple[CreaseFrame, ...]:
         eps = 1e-3 * length
 
         def face_at(p):
-            hits = [j for j, f in enumerate(faces) if f.contains(Point(p))]
+            # one vectorised point-in-polygon over all panels: the same predicate as
+            # Polygon.contains(Point) for each, without 4n Python-level calls per side
+            hits = np.flatnonzero(shapely.contains_xy(faces, float(p[0]), float(p[1])))
             if len(hits) != 1:
                 raise AssertionError(f"crease {i} has {len(hits)} panels on one side")
-            return hits[0]
+            return int(hits[0])
 
         role = pattern.edges_role[e]
         out.append(CreaseFrame(

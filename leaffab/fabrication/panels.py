@@ -16,11 +16,16 @@ def panel_pieces(layer_name: str, outline: Polygon, faces: list[Polygon], cuts: 
     Raises :class:`LeaffabError` if the cuts do not leave exactly one piece per panel (a gap so wide
     it swallows a panel, or cuts that strand a fragment).
     """
+    import numpy as np
+
     rest = outline.difference(shapely.union_all(cuts))
     parts = [p for p in getattr(rest, "geoms", [rest]) if not p.is_empty]
     owner: dict[int, list[Polygon]] = {}
+    face_array = np.asarray(faces, dtype=object)
     for p in parts:
-        areas = [p.intersection(f).area for f in faces]
+        # the same intersection areas as one call per face, in one vectorised call; a face that
+        # does not touch the piece has area 0 either way
+        areas = shapely.area(shapely.intersection(p, face_array)).tolist()
         owner.setdefault(max(range(len(faces)), key=areas.__getitem__), []).append(p)
     if len(parts) != len(faces) or len(owner) != len(faces):
         names = names or [f"panel {i + 1}" for i in range(len(faces))]

@@ -101,12 +101,14 @@ def plan_creases(design, frames, faces, ranges, *, plain=frozenset(), pattern=No
     # Tooth zones against the neighbours' widest (toothed) bands, so a crease that then has no
     # teeth only frees room for the others.
     layouts, toothed, half_widths = {}, {}, {}
+    bands = {o.crease: o.rect(0.0, o.length_mm, -combed_width[o.crease], combed_width[o.crease]) for o in frames}
     for f in frames:
         outside = [k for k, lg in gaps[f.crease].items() if lg.side is None]
         lay = CombLayout((), (0.0, f.length_mm))
         if outside and f.crease not in plain:
             others = [(o, combed_width[o.crease]) for o in frames if o.crease != f.crease]
-            zone = tooth_zone(f, combed_width[f.crease], others, outline, clearance_mm=comb.side_clearance_mm)
+            zone = tooth_zone(f, combed_width[f.crease], others, outline, clearance_mm=comb.side_clearance_mm,
+                              bands=[bands[o.crease] for o, _ in others])
             lay = comb_layout(f, zone, pitch_mm=comb.tooth_pitch_mm)
         layouts[f.crease] = lay
         toothed[f.crease] = {k: (lg.side is None and lay.n_columns > 0) for k, lg in gaps[f.crease].items()}

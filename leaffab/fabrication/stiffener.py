@@ -78,14 +78,18 @@ def pet_covers(plan) -> dict[int, PetCover]:
     roles = set(pet.creases)
     inner = plan.outline.buffer(-inset, join_style="mitre") if inset > 0 else plan.outline
     out = {}
+    import numpy as np
+
+    lines = np.asarray([g.line for g in plan.frames], dtype=object)
     for f in plan.frames:
         if f.role not in roles:
             continue
         w = pet.strip_width_mm / 2
         box = f.rect(0.0, f.length_mm, -w, w)
-        # only the creases that come near the strip can trim it
-        near = [g for g in plan.frames if g.crease != f.crease
-                and g.line.distance(box) < max(plan.pet_keepout[g.crease], plan.under_cut_mm[g.crease] + inset) + 1.0]
+        # only the creases that come near the strip can trim it (one vectorised distance per strip)
+        dist = shapely.distance(lines, box)
+        near = [g for g, dg in zip(plan.frames, dist) if g.crease != f.crease
+                and dg < max(plan.pet_keepout[g.crease], plan.under_cut_mm[g.crease] + inset) + 1.0]
         keep_out = shapely.union_all([g.line.buffer(plan.pet_keepout[g.crease], quad_segs=16) for g in near])
         region = box.intersection(plan.outline).difference(keep_out)
         parts = [p for p in getattr(region, "geoms", [region]) if p.area > 0 and p.buffer(1e-9).intersects(f.line)]
