@@ -40,6 +40,18 @@ def _build(tmp: str) -> None:
                    stdout=subprocess.DEVNULL, cwd=tmp, env=env)
 
 
+def _map_by_whole_cuts(design, points: int) -> None:
+    """The map's grid tried by :func:`leaffab.asbuilt.design_space.try_cut` (the cut as it writes
+    files), for comparison with the map's trial cuts."""
+    import numpy as np
+
+    from leaffab.asbuilt.design_space import L1_RANGE_MM, RATIO_RANGE, try_cut, variant
+
+    for r in np.linspace(*RATIO_RANGE, points):
+        for L1 in np.linspace(*L1_RANGE_MM, points):
+            try_cut(variant(design, float(L1), round(float(L1 * r), 3)), bed_mm=design.fabrication.sheet_mm)
+
+
 def main(repeats: int = 3) -> None:
     from leaffab.asbuilt import solve
     from leaffab.asbuilt.design_space import GRID_POINTS, cut_map
@@ -51,6 +63,7 @@ def main(repeats: int = 3) -> None:
     design = load_design(template_path("paper-prototype"))
     cut_map(design, points=2)  # imports and first-use costs outside the timing
     t_map = _median(lambda: cut_map(design, points=GRID_POINTS), repeats)
+    t_whole = _median(lambda: _map_by_whole_cuts(design, GRID_POINTS), 1)
     with tempfile.TemporaryDirectory() as tmp:
         walls, cpus = [], []
         for _ in range(repeats):
@@ -64,6 +77,8 @@ def main(repeats: int = 3) -> None:
     t_tune = _median(lambda: tune(design, 0.3), repeats)
     print(f"report design-space map, {GRID_POINTS} x {GRID_POINTS} (in-process): wall {t_map[0]:.2f} s, "
           f"CPU {t_map[1]:.2f} s (median of {repeats}; target < 1 s)")
+    print(f"  the same map by whole cuts (try_cut: fabricate and the shop plan, once): wall {t_whole[0]:.2f} s, "
+          f"CPU {t_whole[1]:.2f} s")
     print(f"leaffab build (bundled defaults, a process):     wall {build[0]:.2f} s, CPU {build[1]:.2f} s; "
           f"without the map: wall {build[0] - t_map[0]:.2f} s, CPU {build[1] - t_map[1]:.2f} s (target < 3 s)")
     print(f"as-built solve of the paper prototype, no cache: {t_solve[0] * 1000:.1f} ms (CPU {t_solve[1] * 1000:.1f} ms)")

@@ -155,3 +155,99 @@ def test_the_map_answers_for_the_designs_own_bed_with_a_larger_bed_as_a_class_of
     # and on a bed large enough it cuts
     data = _data(5, 150.0, 0.43)
     assert main(["cut", str(_write(tmp_path / "big", data)), "-o", str(tmp_path / "ob")]) == 0
+
+
+def _with(design, **changes):
+    """``design`` with dotted changes (``fabrication.kerf_mm``, ``fabrication.comb.tooth_depth_mm``)."""
+    from dataclasses import replace
+
+    def set_in(obj, path, value):
+        if len(path) == 1:
+            return replace(obj, **{path[0]: value})
+        return replace(obj, **{path[0]: set_in(getattr(obj, path[0]), path[1:], value)})
+
+    for dotted, value in changes.items():
+        design = set_in(design, dotted.split("."), value)
+    return design
+
+
+def _cut_verdict(design, L1_mm, L2_mm):
+    """(reason, message) of ``leaffab cut`` itself for the design at (L1, L2), on the design's own
+    bed and, when that is refused for its size, on a bed large enough: the whole fabrication and the
+    shop plan of the files (:func:`leaffab.fabrication.cutset.cut_outputs`), nothing of the map."""
+    from dataclasses import replace
+
+    from leaffab.asbuilt.design_space import LARGER_BED, reason_of, variant
+    from leaffab.fabrication.cutset import cut_outputs
+
+    def cut(d):
+        try:
+            cut_outputs(d, fab=fabricate(d, suggest=False), formats=("dxf",))
+        except LeaffabError as exc:
+            return str(exc)
+        return None
+
+    large = variant(design, L1_mm, L2_mm)
+    own = cut(replace(large, fabrication=replace(large.fabrication, sheet_mm=design.fabrication.sheet_mm)))
+    if own is None:
+        return None, None
+    if own.startswith("[fabrication] sheet_mm"):
+        on_large = cut(large)
+        return (LARGER_BED, own) if on_large is None else (reason_of(on_large), on_large)
+    return reason_of(own), own
+
+
+def _prototype():
+    from leaffab.design import load_design
+
+    return load_design(template_path("paper-prototype"))
+
+
+def _theory():
+    from leaffab.design import load_design
+
+    return load_design(template_path("theory-identical-kappa"))
+
+
+# Designs whose maps hold every class the map draws, each on a few points of its grid: cuts on the
+# bed, cuts on a larger bed only, and a refusal from each stage of the cut (the as-built plan, the
+# kerf features, the layers as built, the shop plan's pins).
+MAP_CASES = {
+    "prototype: cuts, and only on a larger bed": (_prototype, {}, [40.0, 150.0], [0.25, 0.7]),
+    "n = 4: a PET strip not bonded on both sides": (_prototype, {"pattern.n_cell": 4}, [40.0, 95.0], [0.25]),
+    "theory, 4 mm adhesive inset: no room for adhesive": (_theory, {"fabrication.adhesive_inset_mm": 4.0},
+                                                          [40.0, 95.0], [0.25]),
+    "60 deg fold margin: beyond the thickness rule": (_prototype, {"fabrication.fold_margin_deg": 60.0}, [40.0],
+                                                      [0.25]),
+    "0.3 mm kerf: a feature below the kerf": (_prototype, {"fabrication.kerf_mm": 0.3}, [40.0], [0.7]),
+    "0.5 mm head clearance: the head strikes the pins": (_prototype, {"fabrication.head_clearance_mm": 0.5},
+                                                        [40.0], [0.25]),
+}
+
+
+@pytest.fixture(scope="module")
+def map_points():
+    from leaffab.asbuilt.design_space import cut_map
+
+    out = {}
+    for case, (make, changes, L1s, ratios) in MAP_CASES.items():
+        design = _with(make(), **changes)
+        out[case] = design, cut_map(design, L1_mm=L1s, ratios=ratios)
+        assert len(out[case][1]) == len(L1s) * len(ratios)
+    return out
+
+
+@pytest.mark.parametrize("case", list(MAP_CASES))
+def test_each_trial_cut_of_the_map_gives_the_verdict_and_message_of_leaffab_cut(map_points, case):
+    design, points = map_points[case]
+    for p in points:
+        assert (p.reason, p.message) == _cut_verdict(design, p.L1_mm, p.L2_mm), (case, p.L1_mm, p.L2_mm)
+
+
+def test_the_map_cases_hold_every_class_they_are_named_for(map_points):
+    # the comparison above compares something: each class of the map turns up in the cases
+    from leaffab.asbuilt.design_space import LARGER_BED
+
+    seen = {p.reason for _, points in map_points.values() for p in points}
+    assert seen == {None, LARGER_BED, "PET not bonded on both sides", "no room for adhesive",
+                    "fold beyond the thickness rule", "feature below the kerf", "laser head strikes the pins"}

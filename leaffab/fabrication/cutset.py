@@ -14,7 +14,7 @@ from leaffab.fabrication.marks import marks_for
 from leaffab.fabrication.names import crease_between, panel_label
 from leaffab.fabrication.stiffener import pet_strips
 
-__all__ = ["Fabrication", "LayerCut", "cut_outputs", "layer_label", "leaf_layers"]
+__all__ = ["Fabrication", "LayerCut", "check_leaf", "cut_outputs", "layer_label", "leaf_layers"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,6 +58,21 @@ def leaf_layers(plan, covers: dict, perforations: dict, *, kerf_mm: float | None
     :class:`LeaffabError` naming the crease and layer where the comb cannot be collision-free, the
     feature the kerf would erase, or the sheet size the part needs.
     """
+    return _leaf(plan, covers, perforations, kerf_mm=kerf_mm, springs=springs, checks_only=False)
+
+
+def check_leaf(plan, covers: dict, perforations: dict, *, kerf_mm: float | None = None,
+               sections_checked: set | None = None) -> None:
+    """Every check :func:`leaf_layers` makes, in the same order and on the same geometry, without
+    what no check reads (the liner strips, the kerf-compensated outlines, the marks): it raises
+    what :func:`leaf_layers` raises and returns None where that returns a fabrication. A trial cut
+    of the design-space map (:mod:`leaffab.asbuilt.design_space`) is this. ``sections_checked``
+    is :func:`~.laminate.check_sections`' ``checked`` (shared by trial cuts of one stack)."""
+    _leaf(plan, covers, perforations, kerf_mm=kerf_mm, springs=None, checks_only=True,
+          sections_checked=sections_checked)
+
+
+def _leaf(plan, covers, perforations, *, kerf_mm, springs, checks_only: bool, sections_checked=None):
     design, pattern = plan.design, plan.pattern
     fab = design.fabrication
     comb = fab.comb
@@ -74,7 +89,7 @@ def leaf_layers(plan, covers: dict, perforations: dict, *, kerf_mm: float | None
     check_features(kerf, comb=comb, gaps={(f.label, k): g.gap_mm for f in frames for k, g in gaps[f.crease].items()},
                    pet=design.pet, has_cuts=any(p.n_cuts for p in perforations.values()))
 
-    check_sections(plan)
+    check_sections(plan, checked=sections_checked)
 
     faces = list(plan.faces)
     outline = plan.outline
@@ -87,7 +102,8 @@ def leaf_layers(plan, covers: dict, perforations: dict, *, kerf_mm: float | None
               for f in frames}
     strips = pet_strips(plan, covers, perforations)
     panel_names = tuple(panel_label(pattern, i) for i in range(len(faces)))
-    nominal = list(crease_laminate(plan, strips, extend=extend, names=PartNames(panel_names)).with_carrier().layers)
+    nominal = list(crease_laminate(plan, strips, extend=extend, names=PartNames(panel_names),
+                                   liner=not checks_only).with_carrier().layers)
     pet_glue = pet_adhesive_names(stack)
 
     longest = max((layer_label(design, s, kerf) for s in stack), key=len)
@@ -100,23 +116,27 @@ def leaf_layers(plan, covers: dict, perforations: dict, *, kerf_mm: float | None
         per_panel = lc.layer.role == "panel" or (lc.layer.role == "adhesive" and lc.layer.name not in pet_glue)
         return (lambda i, j: crease_between(frames, i, j)) if per_panel else None
 
-    nominal, compensated = finish_layers(nominal, kerf_mm=kerf, between=between)
+    nominal, compensated = finish_layers(nominal, kerf_mm=kerf, between=between, checks_only=checks_only)
+    if checks_only:
+        return None
     return Fabrication(design, pattern, frames, stack, ranges, gaps, half_widths, layouts, strips, marks, kerf,
                        nominal, compensated, plan, springs)
 
 
-def cut_outputs(design, *, fab: Fabrication, formats=("dxf", "svg"), dxf_version: str = "R2010") -> dict[str, bytes]:
+def cut_outputs(design, *, fab: Fabrication, formats=("dxf", "svg"), dxf_version: str = "R2010",
+                plan=None) -> dict[str, bytes]:
     """File name -> contents: ``<layer>.<fmt>`` for every layer and format, ``manifest.json`` and
     ``assembly.md`` of the fabrication ``fab`` (:func:`leaffab.asbuilt.fabricate`); ``dxf_version``
     is the DXF writer's (see :func:`leaffab.writers.get_writer`). The files are drawn from the shop
-    plan (:func:`leaffab.fabrication.shop.shop_plan`: placement on the bed, kiss cuts, test squares)."""
+    plan (:func:`leaffab.fabrication.shop.shop_plan`: placement on the bed, kiss cuts, test squares),
+    ``plan`` when the caller has made it already (``build`` shares it with the report)."""
     from leaffab.fabrication.assembly import assembly_markdown
     from leaffab.fabrication.layout import sheet_drawing
     from leaffab.fabrication.manifest import manifest_json
     from leaffab.fabrication.shop import shop_plan
     from leaffab.writers import get_writer
 
-    plan = shop_plan(fab)
+    plan = shop_plan(fab) if plan is None else plan
     writers = {fmt: get_writer(fmt, dxf_version=dxf_version) for fmt in formats}
     out: dict[str, bytes] = {}
     for sheet in plan.sheets:

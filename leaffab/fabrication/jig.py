@@ -50,18 +50,24 @@ def pin_check(plan) -> PinCheck:
     """Check the pins of the shop plan's jig; raises :class:`LeaffabError` naming the key when the
     head would strike them (see :func:`pin_notes` for pins too short)."""
     fab = plan.fab
-    f = fab.design.fabrication
     stack = fab.stack
     card = next(s.spec.thickness_mm for s in stack if s.role == "panel")
     total = sum(s.spec.thickness_mm for s in stack)
     carried = [s for s in plan.sheets if s.process.carrier and not s.empty]
-    top = total + (card if carried else 0.0)
+    return head_check(fab.design.fabrication, stack, top_mm=total + (card if carried else 0.0))
+
+
+def head_check(fabrication, stack, *, top_mm: float = 0.0) -> PinCheck:
+    """The part of :func:`pin_check` that can refuse: it depends on the stack and the
+    ``[fabrication]`` pins and head alone, not on the part's size (``top_mm``, for the notes only,
+    is the highest sheet on the pins)."""
+    f = fabrication
     # the first cut on the stack runs on the paper above the hinge, or on the hinge itself
     first = next((s for s in stack if s.role == "panel" and s.index > next(x.index for x in stack if x.role == "hinge")),
                  next(s for s in stack if s.role == "hinge"))
     lowest = sum(s.spec.thickness_mm for s in stack[:first.index + 1])
     what = f"the stack at its first cut, on {first.name}"
-    check = PinCheck(top, lowest, what, f.pin_height_mm, f.head_clearance_mm)
+    check = PinCheck(top_mm, lowest, what, f.pin_height_mm, f.head_clearance_mm)
     if check.head_gap_mm <= 0:
         raise LeaffabError(
             f"[fabrication] pin_height_mm {f.pin_height_mm:g}: the laser head would strike the pins: head_clearance_mm "

@@ -84,14 +84,19 @@ class PartNames:
     strip_glue: object = staticmethod(lambda st, side: f"adhesive of the PET strip on {st.frame.label}, {side} side")
 
 
-def check_sections(plan) -> None:
+def check_sections(plan, *, checked: set | None = None) -> None:
     """The cross-section sweep (:func:`~.collision.check_crease`) of every crease of ``plan``
-    through its designed range (docs/model.md §8), once per distinct cross-section."""
+    through its designed range (docs/model.md §8), once per distinct cross-section.
+
+    ``checked`` (a set, filled here) carries the cross-sections found clear from one plan to the
+    next; only plans of one stack and one ``[fabrication]`` may share it, since the key holds the
+    gaps, ranges and edges but not the layers' thicknesses or the tooth depth (the design-space
+    map's trial cuts differ in L1 and L2 only)."""
     from leaffab.fabrication.collision import check_crease
 
     design = plan.design
     fab = design.fabrication
-    checked = set()
+    checked = set() if checked is None else checked
     for f in plan.frames:
         v_range, m_range = plan.range_rad(f.crease)
         g = {k: lg.gap_mm for k, lg in plan.gaps[f.crease].items()}
@@ -109,13 +114,15 @@ def check_sections(plan) -> None:
         checked.add(key)
 
 
-def crease_laminate(plan, strips, *, extend: dict, names: PartNames) -> Laminate:
+def crease_laminate(plan, strips, *, extend: dict, names: PartNames, liner: bool = True) -> Laminate:
     """Every layer of the part of ``plan`` with the PET strips ``strips``
     (:func:`~.stiffener.pet_strips`): paper panels cut along every crease by the layer's comb or
     set-back, adhesive kept out of the crease bands (its liner strips where the layer keeps one),
     the PET's own adhesive under the strips' bonds, the nylon hinge over the whole outline and the
     PET strips with their perforation lines. ``extend`` (crease -> run-out at its start and end, mm)
     carries a crease cut out past a free edge. Checks that each strip bonds only to its own panels.
+    ``liner`` False leaves the liner strips out (nothing is checked on them: a trial cut's verdict
+    does not need them).
     """
     from leaffab.fabrication.adhesive import adhesive_pieces, liner_layers, liner_strips
     from leaffab.fabrication.collision import pet_adhesive_names
@@ -145,9 +152,9 @@ def crease_laminate(plan, strips, *, extend: dict, names: PartNames) -> Laminate
         elif s.role == "adhesive":
             pieces = adhesive_pieces(s.name, faces, outline, frames, plan.half_widths, inset_mm=fab.adhesive_inset_mm,
                                      extend=extend, names=names.panels)
-            liner = (liner_strips(frames, plan.half_widths, outline, extra_mm=fab.adhesive_inset_mm, extend=extend)
-                     if s.name in liners else ())
-            layers.append(LayerCut(s, pieces, tuple(f"adhesive of {nm}" for nm in names.panels), liner=liner))
+            kept = (liner_strips(frames, plan.half_widths, outline, extra_mm=fab.adhesive_inset_mm, extend=extend)
+                    if liner and s.name in liners else ())
+            layers.append(LayerCut(s, pieces, tuple(f"adhesive of {nm}" for nm in names.panels), liner=kept))
         elif s.role == "hinge":
             layers.append(LayerCut(s, hinge_pieces(outline), (names.hinge,)))
         else:
