@@ -45,6 +45,7 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
     from leaffab.asbuilt import fabricate, solve
     from leaffab.exports.fold_target import chosen_fold_target, target_fold_angles_rad, target_fold_json
     from leaffab.fabrication.cutset import cut_outputs
+    from leaffab.fabrication.shop import shop_plan
     from leaffab.pattern import pattern_for
     from leaffab.pattern.svg import crease_pattern_svg
     from leaffab.prediction.calibrated import design_calibration, from_cal_json
@@ -66,7 +67,8 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
     }
     progress("cut files")
     fab = fabricate(design, as_built=ab)
-    cut = cut_outputs(design, fab=fab, formats=formats, dxf_version=dxf_version)
+    shop = shop_plan(fab)  # one shop plan (and its weeding) for the cut files and the report
+    cut = cut_outputs(design, fab=fab, formats=formats, dxf_version=dxf_version, plan=shop)
     clash = sorted(set(cut) & set(outputs))
     if clash:
         raise AssertionError(f"cut files collide with other outputs: {clash}")
@@ -101,7 +103,7 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
     progress("report")
     rep = make_report(design, calibration=values, calibration_result=result, fabrication=fab, progress=progress,
                       window=window, as_built=ab, space_grid=space_grid,
-                      calibration_svg=outputs.get("calibration.svg"))
+                      calibration_svg=outputs.get("calibration.svg"), shop=shop)
     outputs["report.html"] = rep.html.encode()
     outputs["report.json"] = _json(rep.data)
     return outputs, notes

@@ -340,7 +340,8 @@ def _provenance_section(design, calibration, calibration_result, drops_path, ver
 
 def make_report(design: Design, *, calibration=None, calibration_result=None, drops=(), drops_path=None,
                 fabrication=None, progress=lambda msg: None, window: dict | None = None,
-                as_built=None, space_grid: int | None = None, calibration_svg: bytes | None = None) -> ReportResult:
+                as_built=None, space_grid: int | None = None, calibration_svg: bytes | None = None,
+                shop=None) -> ReportResult:
     """Build the report for ``design``.
 
     Parameters
@@ -362,6 +363,9 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
         layers, since every number in it rests on the upper-bound covered length.
     calibration_svg
         The calibration figure already rendered (``build`` writes it as calibration.svg), or None.
+    shop
+        The :func:`~leaffab.fabrication.shop.shop_plan` of ``fabrication`` when the caller has made
+        it (``build``, for its cut files); made here once otherwise, for the manifest and assembly.
     space_grid
         Points per axis of the design-space map
         (:func:`leaffab.asbuilt.design_space.grid_points`: default from the environment, else 5).
@@ -416,7 +420,11 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
     progress("report: crease pattern")
     sections.append(_pattern_section(design))
     if fab is not None:
-        data["manifest"] = manifest_dict(fab)
+        if shop is None:
+            from leaffab.fabrication.shop import shop_plan
+
+            shop = shop_plan(fab)
+        data["manifest"] = manifest_dict(fab, plan=shop)
         sections.append(_layers_section(fab, data["manifest"]))
     else:
         data["manifest"] = None
@@ -444,7 +452,7 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
             section, data["tuning"] = _tuning_section(design, calibration)
             sections.append(section)
     if fab is not None:
-        sections.append(H.Section("assembly", "Assembly", H.markdown_lite(assembly_markdown(fab))))
+        sections.append(H.Section("assembly", "Assembly", H.markdown_lite(assembly_markdown(fab, plan=shop))))
     section, data["inputs"] = _provenance_section(design, calibration, calibration_result, drops_path, data["versions"])
     sections.append(section)
 
