@@ -217,6 +217,45 @@ def test_the_pet_bond_check_by_hand(out):
     assert re.search(r"\| boundary O-B1 \| 0\.0 \| -71\.8 \| [\d.]+ \| [\d.]+ \| [\d.]+ \| [\d.]+", section)
 
 
+def test_a_bond_margin_below_1_is_a_warning_to_test_a_coupon_naming_the_guess_and_the_prototype_that_held(
+        tmp_path, capsys):
+    # docs/model.md §8: the default peel strength is a GUESS, and with it the paper's own prototype, which
+    # held through the paper's tests, gets a margin below 1: the cut goes ahead and says so, once
+    from leaffab.cli import main
+
+    def cut(name, **changes):
+        (tmp_path / name).mkdir()
+        code = main(["cut", str(_write(tmp_path / name, _design(**changes))), "-o", str(tmp_path / name / "o")])
+        err = capsys.readouterr().err
+        return code, [ln for ln in err.splitlines() if ln.startswith("leaffab: note: the PET bonds")], \
+            tmp_path / name / "o"
+
+    code, notes, o = cut("guess")
+    assert code == 0  # not a refusal
+    (note,) = notes
+    m = manifest_of(o)
+    # the claim that the prototype fails the check too, from the moment and area by hand (§5, §6, §8)
+    design = load_design(template_path("paper-prototype"))
+    margins = [0.5 * b["bond_area_mm2"] / (design.boundary.kappa_per_width * c["w_eff_mm"] * math.radians(71.8))
+               for b, c in zip(m["pet_bonds"], m["pet_creases"])]
+    assert min(margins) < 1
+    assert f"hold only {min(margins):.2f} of the moment" in note
+    for words in ("[pet] bond_peel_N_per_mm = 0.5 N/mm is a GUESS (no data-sheet peel value was found",
+                  "the paper's prototype (templates/paper-prototype.toml) gets a margin below 1 too, yet it held",
+                  "a margin below 1 is a warning to test a coupon (leaffab coupon", "not a refusal"):
+        assert words in note
+        assert words in (o / "assembly.md").read_text().split("## PET bonds", 1)[1]
+    # a value the user entered is theirs: still a warning when the margin is below 1, no word of a guess
+    code, (note,), o = cut("mine", **{"pet.bond_peel_N_per_mm": 0.52})
+    assert code == 0
+    assert "0.52 N/mm is your value; a margin below 1 is a warning to test a coupon" in note
+    assert "GUESS" not in note and "prototype" not in note
+    # and a margin of 1 or more says nothing
+    code, notes, o = cut("enough", **{"pet.bond_peel_N_per_mm": 0.6 / min(margins)})  # margin 1.2
+    assert code == 0 and notes == []
+    assert "warning to test a coupon" not in (o / "assembly.md").read_text()
+
+
 def test_the_templates_adhesive_notes_do_not_call_pet_a_low_surface_energy_plastic():
     text = template_path("paper-prototype").read_text()
     assert "such as PET" not in text

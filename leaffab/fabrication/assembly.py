@@ -250,7 +250,7 @@ def _test_step(steps, plan, sheet, items):
 
 
 def assembly_markdown(fab, *, plan=None) -> str:
-    from leaffab.fabrication.peel import bond_checks
+    from leaffab.fabrication.peel import bond_checks, weak_bond_advice
     from leaffab.fabrication.shop import shop_plan
 
     plan = plan if plan is not None else shop_plan(fab)
@@ -326,4 +326,6 @@ def assembly_markdown(fab, *, plan=None) -> str:
             lines.append(f"| {c.crease} | {c.angle_deg:.1f} | {c.rest_deg:.1f} | {c.moment_Nmm:.2f} | "
                          f"{c.bond_area_mm2:.1f} | {c.capacity_Nmm:.2f} | {c.margin:.2f}"
                          f"{'' if c.holds else ' (too small: the strip may peel)'} |")
+        if not all(c.holds for c in checks):
+            lines += ["", f"{weak_bond_advice(peel)} (docs/model.md §8)."]
     return "\n".join(lines) + "\n"

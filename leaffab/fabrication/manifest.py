@@ -149,7 +149,9 @@ def manifest_notes(manifest: dict) -> list[str]:
     weak = [b for b in manifest.get("pet_bonds", []) if not b["holds"]]
     if not weak:
         return out
+    from leaffab.fabrication.peel import weak_bond_advice
+
     worst = min(weak, key=lambda b: b["margin"])
     return out + [f"the PET bonds of {len(weak)} strip(s) hold only {worst['margin']:.2f} of the moment their crease puts "
-            f"on them at {worst['fold_deg']:g} deg (peel strength {worst['peel_N_per_mm']:g} N/mm, [pet] "
-            "bond_peel_N_per_mm): see assembly.md, PET bonds"]
+            f"on them at {worst['fold_deg']:g} deg by the peel check (docs/model.md §8): "
+            f"{weak_bond_advice(worst['peel_N_per_mm'])}; see assembly.md, PET bonds"]

@@ -11,12 +11,23 @@ the 90 deg peel value of a tape's data sheet) times the piece's area ``A``. This
 the conservative one for bonds as narrow as these (a wide bond fails by a peel front running in
 from the edge, which the energy release rate ``M^2 / (2 D l^2)`` of the bent PET governs instead).
 The margin ``P A / M`` must exceed 1.
+
+A margin below 1 is a warning, not a refusal: the default peel strength is a GUESS (no data-sheet
+90 deg peel value of the PET's adhesive was found), and with it the check gives the paper's own
+prototype a margin below 1 (0.93) although that prototype held through the paper's tests (its
+creases cycled 100 times, its drop tests). What the check asks of the user is a coupon test of the
+bond (docs/model.md §8).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+
+from leaffab.design.model import PetSpec
+
+DEFAULT_PEEL_N_PER_MM = next(f.default for f in fields(PetSpec) if f.name == "bond_peel_N_per_mm")
+"""``[pet] bond_peel_N_per_mm``'s default: a GUESS, no data-sheet value found (docs/model.md §8)."""
 
 
 @dataclass(frozen=True)
@@ -70,3 +81,22 @@ def bond_checks(fab) -> tuple[BondCheck, ...]:
         area = min(areas)
         out.append(BondCheck(label, moment, math.degrees(angle), math.degrees(rest), area, peel, peel * area))
     return tuple(out)
+
+
+def peel_is_the_guess(peel_N_per_mm: float) -> bool:
+    """Whether a design's peel strength is the default GUESS rather than a value the user entered."""
+    return math.isclose(peel_N_per_mm, DEFAULT_PEEL_N_PER_MM)
+
+
+def weak_bond_advice(peel_N_per_mm: float) -> str:
+    """What a margin below 1 means, in the words the note on stderr and assembly.md share
+    (docs/model.md §8): with the GUESS peel strength the paper's prototype fails the check too, yet it
+    held; so the user tests a coupon's bond instead of the build being refused."""
+    if peel_is_the_guess(peel_N_per_mm):
+        src = (f"[pet] bond_peel_N_per_mm = {peel_N_per_mm:g} N/mm is a GUESS (no data-sheet peel value was "
+               "found for the PET's adhesive), and with it the paper's prototype (templates/paper-prototype.toml) "
+               "gets a margin below 1 too, yet it held through the paper's tests; so")
+    else:
+        src = f"[pet] bond_peel_N_per_mm = {peel_N_per_mm:g} N/mm is your value;"
+    return (f"{src} a margin below 1 is a warning to test a coupon (leaffab coupon: fold its PET crease "
+            "through the leaf's range and see that the strip stays bonded), not a refusal")
