@@ -107,7 +107,8 @@ def _leaf(plan, covers, perforations, *, kerf_mm, springs, checks_only: bool, se
     pet_glue = pet_adhesive_names(stack)
 
     longest = max((layer_label(design, s, kerf) for s in stack), key=len)
-    marks = marks_for(outline.bounds, longest, hole_diameter_mm=fab.pin_diameter_mm + fab.pin_clearance_mm)
+    marks = None if checks_only else marks_for(outline.bounds, longest,
+                                               hole_diameter_mm=fab.pin_diameter_mm + fab.pin_clearance_mm)
     # the files are turned by 90 deg where that is what fits the bed (leaffab.fabrication.bed)
     check_bed(outline.bounds, longest, hole_diameter_mm=fab.pin_diameter_mm + fab.pin_clearance_mm,
               sheet_mm=fab.sheet_mm)
