@@ -18,6 +18,10 @@ import math
 
 from leaffab.errors import LeaffabError
 
+CUT_LOOSE = "`REGISTRATION`, `ENGRAVE`, `CUT`"
+"""The laser layers of a coupon sheet cut loose (the coupons keep the one-layer CUT convention: no
+KISS layer, no test squares, no bed turning yet)."""
+ON_STACK_OFF = "switch off `REGISTRATION` (the pins are in those holes), `ENGRAVE` and `FRAME`"
 TEST_RATE_MM_PER_S = 0.5
 """Crosshead rate: a GUESS for a quasi-static test (the paper gives none); the bundled synthetic test
 uses it, and the fit's loading branch is rate-independent only if the test is slow."""
@@ -206,7 +210,7 @@ def manifest_json(cs, **kw) -> str:
 def assembly_markdown(cs) -> str:
     """``assembly.md`` of the coupons: the pin jig and one step per layer of the stack, bottom first,
     as for the leaf (docs/model.md §8), every count from the pieces in the files."""
-    from leaffab.fabrication.assembly import CUT_LOOSE, ON_STACK_OFF, stack_line
+    from leaffab.fabrication.assembly import stack_line
 
     d = cs.design
     fab = d.fabrication
