@@ -18,9 +18,6 @@ BAND_COVERS = ("each uncertain input at the ends of its stated range, one at a t
                "shift below / above it: independent inputs, each range read as a ~95 % bound, to first order. "
                "It does not cover the model's own form (rigid panels, the uniform mode, a centred ball).")
 
-PAPER_DROP_M = 0.360
-"""The paper's one recorded drop of its prototype: 360 mm, grasped (paper, Fig. DropTest b)."""
-
 
 @dataclass(frozen=True)
 class DropInputs:
@@ -208,7 +205,8 @@ def sentence(doc: dict) -> str:
         lo, hi = doc["h_trigger_band_m"]
         text += f" (band {_mm(lo)} to {_mm(hi)})"
     if he is None:
-        text += f", holds up to at least {_mm(doc['escape_search_limit_m'])} (no escape found up to the search limit)"
+        text += (f", holds up to at least {_mm(doc['escape_search_limit_m'])} (no escape found up to the search limit; "
+                 "the axisymmetric model cannot show a ball leaving sideways)")
     else:
         text += f", holds up to {_mm(he)}"
         if "h_escape_band_m" in doc and doc["h_escape_band_m"][0] is not None:
@@ -220,85 +218,29 @@ def sentence(doc: dict) -> str:
     return text
 
 
-def is_paper_prototype(design) -> bool:
-    """The paper's prototype and ball, to which its 360 mm drop applies (n, L1, L2, ball mass)."""
-    p = design.pattern
-    return (p.n_cell, p.L1_mm, p.L2_mm, design.ball.mass_g, design.ball.radius_mm) == (5, 70.0, 30.0, 22.3, 35.0)
-
-
-def paper_verdict(doc: dict) -> str | None:
-    """Where the paper's 360 mm grasp falls against the window and its band."""
-    ht = doc["h_trigger_m"]
-    if ht is None:
-        return "the paper's 360 mm drop grasped, but no drop triggers in the model"
-    h = PAPER_DROP_M
-    band = doc.get("h_trigger_band_m")
-    he = doc["h_escape_m"]
-    if h < ht:
-        where = "below the simulated trigger height"
-        if band is not None:
-            where += " and below its band" if h < band[0] else ", inside its band"
-    elif he is not None and h >= he:
-        where = "above the simulated escape height"
-    else:
-        where = "inside the simulated window"
-    return f"the paper's 360 mm grasp lies {where}"
-
-
-def solve_for_paper(design, inputs: DropInputs, *, progress=lambda msg: None) -> list[dict]:
-    """For each drop-model input alone, the value at which a 360 mm drop just triggers (bisection on
-    the input over a wide bracket, one trigger run per step); inputs that cannot bring it within
-    that bracket are left out. No default changes."""
-    from leaffab.dynamics.simulate import simulate_drop
-
-    cache: dict = {}
-    brackets = [("loss_factor", "crease loss factor", 0.0, 0.95),
-                ("friction", "tip friction", 0.0, 1.0),
-                ("restitution", "ball restitution", 0.0, 1.0),
-                ("plate_restitution", "leaf-plate restitution", 0.0, 1.0),
-                ("modulus_MPa", "ball modulus (MPa)", 0.02, 20.0),
-                ("density_scale", "all layer densities (factor)", 0.1, 3.0)]
-    base = build_model(design, inputs, cache=cache)
-    base_values = {"loss_factor": base.loss_factor, "friction": base.friction, "restitution": base.restitution,
-                   "plate_restitution": base.plate_restitution, "modulus_MPa": base.modulus_MPa, "density_scale": 1.0}
-    out = []
-    for key, label, lo, hi in brackets:
-        progress(f"paper's drop: solving for {label}")
-
-        def triggers(x):
-            m = build_model(design, inputs, cache=cache, **{key: x})
-            return simulate_drop(m, PAPER_DROP_M, stop_at="trigger", sample_dt=None, rtol=1e-7).outcome == "triggered"
-
-        f_lo, f_hi = triggers(lo), triggers(hi)
-        if f_lo == f_hi:
-            continue
-        a, b = lo, hi
-        for _ in range(14):
-            mid = 0.5 * (a + b)
-            if triggers(mid) == f_lo:
-                a = mid
-            else:
-                b = mid
-        x = 0.5 * (a + b)
-        out.append({"input": key, "label": label, "default": base_values[key], "needed": x,
-                    "triggers_when": "below" if f_lo else "above"})
-    return out
-
-
 def rounded(x: float) -> float:
     return float(f"{x:.3g}") if math.isfinite(x) else x
 
 
 def report_window(design, inputs: DropInputs, *, band: bool = False, progress=lambda msg: None) -> dict:
     """The window document the report shows: :func:`window_document`, and for the paper's prototype
-    the verdict on its 360 mm drop, with the value each input alone would need when the drop falls
-    outside the band (solved only with the band: it takes a few seconds)."""
+    the verdict on its 360 mm drop (:mod:`leaffab.dynamics.paper`): where it falls, what the model
+    says of the paper's escapes, and when the drop falls outside the band the value each input
+    alone would need, inside its plausible range or not (solved only with the band: it takes a few
+    seconds)."""
+    from leaffab.dynamics import paper as P
+
     inputs = _solved(design, inputs)
     doc = window_document(design, inputs, band=band, progress=progress)
-    if is_paper_prototype(design) and doc["h_trigger_m"] is not None:
-        paper = {"height_m": PAPER_DROP_M, "outcome": "grasp", "verdict": paper_verdict(doc)}
-        outside = PAPER_DROP_M < (doc.get("h_trigger_band_m") or [doc["h_trigger_m"]])[0]
+    if P.is_paper_prototype(design) and doc["h_trigger_m"] is not None:
+        paper = {"height_m": P.PAPER_DROP_M, "outcome": "grasp", "verdict": P.verdict(doc),
+                 "escape": P.escape_statement(doc)}
+        outside = P.PAPER_DROP_M < (doc.get("h_trigger_band_m") or [doc["h_trigger_m"]])[0]
         if band and outside:
-            paper["solutions"] = solve_for_paper(design, inputs, progress=progress)
+            cache: dict = {}
+            rows = P.solve_for_paper(design, inputs, progress=progress,
+                                     build=lambda inp, **kw: build_model(design, inp, cache=cache, **kw))
+            paper["solutions"] = rows
+            paper["conclusion"] = P.conclusion(rows, synthetic=inputs.synthetic)
         doc["paper"] = paper
     return doc

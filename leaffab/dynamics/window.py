@@ -138,6 +138,18 @@ SPREAD_ATTR = {"kappa_per_width": "kappa_per_width_sd", "rest_angle_deg": "rest_
 replicate coupons), when the calibration has one."""
 
 
+ERR_ATTR = {"kappa_per_width": "kappa_per_width_stderr", "rest_angle_deg": "rest_angle_stderr_deg"}
+
+
+def calibration_error(calibration, attr: str) -> float:
+    """The standard error the band gives a calibration value (``attr`` of :data:`SPREAD_ATTR`): the
+    fit's, and a pooled calibration's between-specimen spread (a standard deviation) in quadrature
+    when it carries one."""
+    pooled = getattr(calibration, "spread", None)
+    sd = float(getattr(pooled, SPREAD_ATTR[attr], 0.0) or 0.0) if pooled is not None else 0.0
+    return math.hypot(getattr(calibration, ERR_ATTR[attr]), sd)
+
+
 @dataclass(frozen=True)
 class Sensitivity:
     input: str
@@ -160,15 +172,9 @@ def band_cases(base_model, calibration=None, *, loss_range=None, design=None) ->
     if calibration is not None:
         from leaffab.prediction.threshold import Z95
 
-        for name, attr, err_attr, unit in (("kappa_per_width", "kappa_per_width", "kappa_per_width_stderr",
-                                            "N*mm/rad/mm"),
-                                           ("rest_angle", "rest_angle_deg", "rest_angle_stderr_deg", "deg")):
-            v, err = getattr(calibration, attr), getattr(calibration, err_attr)
-            # a pooled calibration's between-specimen spread (a standard deviation), when it carries one,
-            # adds to the fit's standard error
-            pooled = getattr(calibration, "spread", None)
-            sd = float(getattr(pooled, SPREAD_ATTR[attr], 0.0) or 0.0) if pooled is not None else 0.0
-            err = math.hypot(err, sd)
+        for name, attr, unit in (("kappa_per_width", "kappa_per_width", "N*mm/rad/mm"),
+                                 ("rest_angle", "rest_angle_deg", "deg")):
+            v, err = getattr(calibration, attr), calibration_error(calibration, attr)
             if err > 0:
                 for sign in (-1, 1):
                     x = v + sign * Z95 * err

@@ -68,7 +68,7 @@ def _headline(pred, drops, calibration, not_bistable, window=None, synthetic=Fal
                 f"{_mm(ht)}</strong>" + (f" (band {_mm(band[0])} to {_mm(band[1])})" if band else "")
                 + (f" and <strong>is held up to {_mm(he)}</strong>" if he is not None else
                    f" and <strong>is held up to at least {_mm(window['escape_search_limit_m'])}</strong> (no drop up "
-                   "to the search limit escapes)")
+                   "to the search limit escapes; the model is axisymmetric and cannot show a ball leaving sideways)")
                 + f" (drop model, docs/model.md §9). The quasi-static bound is h* = {_mm(pred.threshold_height_m)} "
                 f"(95 % interval {_mm(lo)} to {_mm(hi)}): the energy barrier alone, dE_g = {_mJ(pred.delta_E_g_J)}; "
                 f"dE_r = {_mJ(pred.delta_E_r_J)}, xi = {pred.xi:+.3f}." + flag)
@@ -273,16 +273,18 @@ def _window_section(window: dict) -> H.Section:
     if paper is not None:
         body += f"<h3>The paper's drop</h3><p>The paper's prototype grasped the ball from {PAPER_DROP_MM:g} mm: {H.esc(paper['verdict'])}.</p>"
         if "solutions" not in paper and ht is not None and PAPER_DROP_MM < ht * 1000:
-            body += ("<p><code>leaffab report --band</code> adds the band and solves for the value each input alone "
-                     "would need for a 360 mm drop to trigger.</p>")
-        if paper.get("solutions") == []:
-            body += "<p>No single input within its bracket lets a 360 mm drop trigger.</p>"
+            body += ("<p><code>leaffab report --band</code> adds the band and solves, for every input that could explain "
+                     "the difference (the drop model's and the crease's), for the value it alone would need for a 360 mm "
+                     "drop to trigger.</p>")
         if paper.get("solutions"):
-            body += ("<p>Each input alone would have to take this value for a 360 mm drop to trigger (no default "
-                     "was moved):</p>")
-            body += H.table(["input", "default", "value for 360 mm to trigger"],
-                            [[r["label"], f"{r['default']:.3g}", f"{r['needed']:.3g} ({'or less' if r['triggers_when'] == 'below' else 'or more'})"]
-                             for r in paper["solutions"]])
+            body += ("<p>Each input alone, everything else as it stands, would have to take this value for a 360 mm "
+                     "drop to trigger (no default was moved):</p>")
+            body += H.table(["input", "now", "value for 360 mm to trigger", "plausible range", "inside it?"],
+                            [_paper_row(r) for r in paper["solutions"]])
+        if paper.get("conclusion"):
+            body += f"<p>{H.esc(paper['conclusion'])}</p>"
+        if paper.get("escape"):
+            body += f"<p>{H.esc(paper['escape'])}</p>"
     body += (f"<p>Leaf mass {window['leaf_mass_g']:.2f} g, crease loss factor {window['loss_factor']:.3g} "
              f"({H.esc(window['loss_factor_source'])}).</p>")
     body += H.table(["input", "value", "range", "source"],
@@ -293,6 +295,25 @@ def _window_section(window: dict) -> H.Section:
                         [[r["input"], r["change"], mm(r["h_trigger_m"]), mm(r["h_escape_m"])] for r in window["sensitivity"]])
     body += H.table(["height", "outcome"], [[_mm(r["height_m"]), r["outcome"]] for r in window["sweep"]])
     return H.Section("window", "Capture window (drop simulation)", body)
+
+
+def _paper_row(r: dict) -> list[str]:
+    """One row of the paper's-drop table (:func:`leaffab.dynamics.paper.solve_for_paper`)."""
+    unit = f" {r['unit']}" if r.get("unit") else ""
+    if r["needed"] is None:
+        searched = r.get("searched")
+        needed = "none" + (f" in {searched[0]:.3g}-{searched[1]:.3g}{unit}" if searched else "")
+    else:
+        needed = f"{r['needed']:.3g}{unit} ({'or less' if r['triggers_when'] == 'below' else 'or more'})"
+        if "standard_errors" in r:
+            needed += f", {r['standard_errors']:+.0f} standard errors"
+        if r.get("cuts"):
+            c = r["cuts"]
+            needed += f": {c['count']} cuts per crease, gap at most {c['gap_max_mm']:.2f} mm"
+    rng = r.get("plausible_range")
+    plausible = "—" if rng is None else f"{rng[0]:.3g}-{rng[1]:.3g}{unit}: {r['range_covers']}"
+    inside = {True: "yes", False: "no", None: "—"}[r.get("inside_range")]
+    return [r["label"], f"{r['default']:.3g}{unit}", needed, plausible, inside]
 
 
 def _tuning_section(design, calibration) -> tuple[H.Section, list]:
