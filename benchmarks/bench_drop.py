@@ -3,7 +3,9 @@
 - one centred drop of the prototype < 0.1 s in-process once the model is built;
 - ``leaffab window`` < 2 s as a whole process; ``leaffab window --band`` < 15 s;
 - ``build`` with the window < 6 s (this prints the window's part of it: the model, the window and
-  the paper's verdict as ``build`` runs them; the rest of build is the report's other sections).
+  the paper's verdict as ``build`` runs them; the rest of build is the report's other sections);
+- the work of one drop (force evaluations, against the bound ``MAX_EVALUATIONS``) and the one fit of
+  the design's test file ``report`` makes (it used to make two).
 
 Run: python benchmarks/bench_drop.py
 Prints wall and CPU times (the machine may be shared: CPU time is the one to compare).
@@ -20,7 +22,7 @@ import time
 from leaffab.design import load_design
 from leaffab.dynamics.answer import inputs_from_design, report_window
 from leaffab.dynamics.model import drop_model
-from leaffab.dynamics.simulate import simulate_drop
+from leaffab.dynamics.simulate import MAX_EVALUATIONS, simulate_drop
 from leaffab.prediction.calibrated import design_calibration, from_cal_json
 from leaffab.resources import template_path
 
@@ -52,12 +54,17 @@ if __name__ == "__main__":
     for h in (0.4, 0.6, 1.0):
         wall, cpu, r = best_of(lambda: simulate_drop(model, h, sample_dt=None))
         print(f"one centred drop from {h:.1f} m ({r.outcome:<15}) best {wall:.3f} s wall, {cpu:.3f} s CPU "
-              f"(target < 0.1 s)")
+              f"(target < 0.1 s); {r.work['evaluations']} force evaluations, {r.work['steps']} steps "
+              f"(work bound {MAX_EVALUATIONS})")
     wall, cpu, r = best_of(lambda: simulate_drop(model, 0.6))
     print(f"the same from 0.6 m with its time series             best {wall:.3f} s wall, {cpu:.3f} s CPU")
     wall, cpu, _ = best_of(lambda: report_window(design, inputs_from_design(design, cal, result)), repeats=2)
     print(f"build's part: model + window + paper verdict         best {wall:.2f} s wall, {cpu:.2f} s CPU "
           "(target: build with it < 6 s)")
+    from leaffab.prediction.calibrated import design_calibration as fit
+
+    wall, cpu, _ = best_of(lambda: fit(design), repeats=3)
+    print(f"one fit of the design's test file (report saves one)  best {wall:.3f} s wall, {cpu:.3f} s CPU")
     wall, cpu = process("window", str(template_path("paper-prototype")))
     print(f"leaffab window (whole process)                       {wall:.2f} s wall, {cpu:.2f} s CPU (target < 2 s)")
     wall, cpu = process("window", str(template_path("paper-prototype")), "--band")

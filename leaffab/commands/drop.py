@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from leaffab.commands import common
 
 HELP = "simulate a ball dropped onto the leaf: no_trigger, grasp or trigger_no_hold (README: the drop model)"
@@ -43,6 +45,7 @@ def summary(result, model) -> str:
     ]
     if result.note:
         lines.append(f"  note: {result.note}")
+    lines += [f"  note: {note}" for note in model.notes]
     return "\n".join(lines)
 
 
@@ -58,9 +61,20 @@ def run(args) -> int:
         plot_fmt = common.require_suffix(args.plot, tuple("." + f for f in FORMATS), "--plot").suffix.lower()[1:]
     if args.gif:
         common.require_suffix(args.gif, (".gif",), "--gif")
+    from leaffab.dynamics.simulate import MAX_HEIGHT_M, MAX_TIME_S, BelowApexError
+    from leaffab.errors import LeaffabError
+
+    if not (math.isfinite(args.height) and 0 < args.height <= MAX_HEIGHT_M):
+        raise LeaffabError(f"--height: must be in (0, {MAX_HEIGHT_M:g}] m, got {args.height:g}")
+    if not (math.isfinite(args.time_limit) and 0 < args.time_limit <= MAX_TIME_S):
+        raise LeaffabError(f"--time-limit: must be in (0, {MAX_TIME_S:g}] s, got {args.time_limit:g}")
     design = common.load(args)
     model = build_model(design, inputs_from_args(args, design))
-    result = simulate_drop(model, args.height, t_max_s=args.time_limit)
+    try:
+        result = simulate_drop(model, args.height, t_max_s=args.time_limit)
+    except BelowApexError as exc:
+        raise LeaffabError(f"--height {args.height:g} m is below the open leaf's apex ({exc.apex_m * 1000:.1f} mm above "
+                           "the plate)") from None
     outputs = {}
     if plot_fmt:
         from leaffab.dynamics.figures import drop_figure
@@ -73,7 +87,7 @@ def run(args) -> int:
         outputs[args.gif] = drop_gif(model, pattern_for(design), result)
     atomic.write_many(outputs, protect=common.inputs(args))
     if args.json:
-        common.print_json(result.to_json_dict())
+        common.print_json({**result.to_json_dict(), "notes": list(model.notes)})
     else:
         print(summary(result, model))
     return 0

@@ -210,8 +210,10 @@ SECTIONS: tuple[Section, ...] = (
                 "coefficient of restitution of the ball on a rigid flat at `restitution_speed_m_s` (Hunt-Crossley "
                 "damping, docs/model.md §9); the default is a GUESS for a polyurethane foam ball (range 0.3-0.7)",
                 minimum=0.0, maximum=1.0),
-            Key("restitution_speed_m_s", "float", 2.5, "m/s", "impact speed at which `restitution` holds",
-                minimum=0.0, minimum_exclusive=True, maximum=100.0),
+            Key("restitution_speed_m_s", "float", 2.5, "m/s", "impact speed at which `restitution` holds (at least "
+                "0.01 m/s, far below any drop's impact: Hunt-Crossley damping grows as this speed falls, and at 1e-9 m/s it "
+                "is too stiff for a drop to be integrated; docs/model.md §9)",
+                minimum=0.01, maximum=100.0),
             Key("modulus_MPa", "float", 0.482, "MPa",
                 "Young's modulus of the ball (Hertz contact, docs/model.md §9); default: the paper's 124 kg/m^3 "
                 "polyurethane foam by Gibson & Ashby's open-cell scaling (range 0.15-1.5)",
@@ -235,8 +237,9 @@ SECTIONS: tuple[Section, ...] = (
             Key("plate_restitution", "float", 0.3, "",
                 "restitution of the leaf meeting the plate (O at the flat passage) at `plate_restitution_speed_m_s`; "
                 "a GUESS (range 0-0.6)", minimum=0.0, maximum=1.0),
-            Key("plate_restitution_speed_m_s", "float", 1.0, "m/s", "impact speed at which `plate_restitution` holds",
-                minimum=0.0, minimum_exclusive=True, maximum=100.0),
+            Key("plate_restitution_speed_m_s", "float", 1.0, "m/s", "impact speed at which `plate_restitution` holds "
+                "(at least 0.01 m/s, as `[ball] restitution_speed_m_s`)",
+                minimum=0.01, maximum=100.0),
         ),
     ),
     Section(

@@ -24,6 +24,14 @@ PLATE_SINK_M = 1e-4
 with ``K_p`` set so that the whole weight of leaf and ball on one vertex sinks it 0.1 mm (a test
 doubles it and finds h_trigger moved by < 1 %)."""
 
+MAX_STATIC_OVERLAP = 0.1
+"""Largest overlap, as a fraction of the ball's radius, the ball may sink into a rigid flat under its
+own weight for the model to be built. Hertz's law (``F = (4/3) E* sqrt(R) delta^1.5``) is the
+small-overlap limit of elastic contact (Johnson, *Contact Mechanics*, 1985, §4.2: contact radius
+small against R); a ball that sinks a tenth of its radius at rest sinks far more on impact, and the
+integration then runs without end through a contact the law no longer describes. The prototype's
+foam ball sinks 0.4 % of its radius."""
+
 DECISION_MARGIN_J = 1e-6
 """An energy bound decides an outcome only with this margin (1 uJ, 1e-5 of the prototype's
 barrier), far above the integration's energy error (< 1e-9 J, tests/test_dynamics.py)."""
@@ -152,6 +160,23 @@ def _cross_bound(tables: LeafTables, m: float, K_ball: float, K_plate: float) ->
     return best
 
 
+def static_overlap_m(mass_kg: float, radius_m: float, E_star_Pa: float) -> float:
+    """How far the ball sinks into a rigid flat under its own weight: ``m g = K delta^1.5`` with
+    Hertz's ``K = (4/3) E* sqrt(R)`` (docs/model.md §9)."""
+    return (mass_kg * G / contact.hertz_constant(E_star_Pa, radius_m)) ** (2.0 / 3.0)
+
+
+def _require_small_overlap(where, mass_kg: float, mass_key: str, radius_m: float, E_MPa: float, poisson: float) -> None:
+    """Refuse a ball Hertz's law cannot describe (:data:`MAX_STATIC_OVERLAP`), naming its inputs."""
+    delta = static_overlap_m(mass_kg, radius_m, contact.effective_modulus_Pa(E_MPa * 1e6, poisson))
+    if delta > MAX_STATIC_OVERLAP * radius_m:
+        raise LeaffabError(
+            f"{where}: the ball would sink {delta * 1000:.3g} mm ({100 * delta / radius_m:.0f} % of its radius) into a "
+            f"flat under its own weight, more than the {100 * MAX_STATIC_OVERLAP:.0f} % the drop model's Hertz contact "
+            f"describes: {mass_key} {mass_kg * 1000:g} g is too heavy for [ball] radius_mm {radius_m * 1000:g} and "
+            f"modulus_MPa {E_MPa:g} (docs/model.md §9)")
+
+
 def resolve_loss(design, loss_factor=None, loss_source=None) -> tuple[float, str]:
     if loss_factor is not None:
         return float(loss_factor), loss_source or "given"
@@ -182,7 +207,8 @@ def drop_model(design, calibration=None, *, ball_mass_g: float | None = None, lo
     ls = bistable_landscape(used, as_built=ab)
     mass = design.ball.mass_g if ball_mass_g is None else float(ball_mass_g)
     if not (math.isfinite(mass) and mass > 0):
-        raise LeaffabError(f"--ball-mass: must be a finite mass > 0 g, got {mass:g}")
+        raise LeaffabError(f"{'[ball] mass_g' if ball_mass_g is None else '--ball-mass'}: must be a finite mass > 0 g, "
+                           f"got {mass:g}")
     if not (math.isfinite(offset_mm) and 0 <= abs(offset_mm) <= 0.9 * design.pattern.L1_mm):
         raise LeaffabError(f"--offset-mm: must lie within 0.9 L1 = {0.9 * design.pattern.L1_mm:g} mm of O, "
                            f"got {offset_mm:g}")
@@ -191,9 +217,15 @@ def drop_model(design, calibration=None, *, ball_mass_g: float | None = None, lo
     e_p = design.dynamics.plate_restitution if plate_restitution is None else float(plate_restitution)
     mu = design.dynamics.plate_friction if friction is None else float(friction)
     E_MPa = design.ball.modulus_MPa if modulus_MPa is None else float(modulus_MPa)
-    if not (0 <= e <= 1 and 0 <= e_p <= 1 and 0 <= eta < 1 and mu >= 0 and E_MPa > 0):
-        raise LeaffabError("restitutions must lie in [0, 1], the loss factor in [0, 1), friction >= 0 and the "
-                           "ball's modulus > 0")
+    where = design.source or design.name
+    for ok, key, value in ((0 <= e <= 1, "[ball] restitution", e), (0 <= e_p <= 1, "[dynamics] plate_restitution", e_p),
+                           (0 <= eta < 1, "[dynamics] loss_factor", eta), (mu >= 0, "[dynamics] plate_friction", mu),
+                           (E_MPa > 0, "[ball] modulus_MPa", E_MPa)):
+        if not ok:
+            raise LeaffabError(f"{where}: {key}: {value:g} is outside the drop model's range (docs/model.md §9)")
+    mass_key = "[ball] mass_g" if ball_mass_g is None else "--ball-mass"
+    _require_small_overlap(where, mass / 1000.0, mass_key, design.ball.radius_mm / 1000.0, E_MPa,
+                           design.ball.poisson_ratio)
     pattern = ab.pattern
     springs = ab.springs_of(used)
     kw = {} if points is None else {"points": points}

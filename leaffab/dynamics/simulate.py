@@ -64,8 +64,15 @@ MAX_TIME_S = 10.0
 DEFAULT_TIME_S = 3.0
 """Simulated time limit after release (s)."""
 MAX_STEPS = 50_000
-"""A run that needs more integration steps than this stops and is classified as it stands (note)."""
+"""Integration steps (accepted or not) one drop may take."""
 MAX_EVENTS = 2000
+"""Stick/slip, turn, branch-end and flat-state events one drop may meet."""
+MAX_EVALUATIONS = 200_000
+"""Evaluations of the forces (the right-hand side and the event functions) one drop may make: the
+work bound. A drop of the bundled designs takes 2,000-35,000 (benchmarks/bench_drop.py prints the prototype's); one evaluation
+costs 7-14 us (centred, off centre; a shared 2-core machine), so the bound ends a run within about 1.5-3 s of CPU whatever its inputs. A run that hits
+any of these three bounds ends with :class:`DropWorkError`, naming the inputs most likely to blame,
+rather than an outcome nobody could trust."""
 RTOL = 1e-8
 ATOL = (1e-10, 1e-8, 1e-10, 1e-8, 1e-11, 1e-8, 1e-10)
 """Absolute tolerances of (z_b, zdot_b, psi, psidot, z_O, zdot_O, dissipated energy)."""
@@ -87,6 +94,38 @@ _B1, _B3, _B4, _B5, _B6 = 35 / 384, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84
 _E1, _E3, _E4, _E5, _E6, _E7 = 71 / 57600, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40
 
 
+class BelowApexError(LeaffabError):
+    """A drop that would start with the ball inside the open leaf (the caller names its flag)."""
+
+    def __init__(self, height_m: float, apex_m: float):
+        super().__init__(f"a drop from {height_m:g} m starts below the open leaf's apex ({apex_m * 1000:.1f} mm above "
+                         "the plate)")
+        self.height_m, self.apex_m = height_m, apex_m
+
+
+class DropWorkError(LeaffabError):
+    """One drop needed more work than :data:`MAX_EVALUATIONS` (or steps, or events) allow."""
+
+
+def _suspects(model) -> str:
+    """The inputs a run that does not settle most likely owes it to: those outside the drop model's
+    stated ranges (docs/model.md §9), else the ball's."""
+    from leaffab.dynamics import defaults as D
+
+    out = [f"{key} {value:g} (stated range {inp.low:g}-{inp.high:g})"
+           for key, value, inp in (("[ball] modulus_MPa", model.modulus_MPa, D.BALL_MODULUS),
+                                   ("[ball] restitution", model.restitution, D.BALL_RESTITUTION),
+                                   ("[dynamics] plate_friction", model.friction, D.PLATE_FRICTION),
+                                   ("[dynamics] plate_restitution", model.plate_restitution, D.PLATE_RESTITUTION))
+           if not inp.low <= value <= inp.high]
+    ratio = model.ball_mass_kg / model.tables.mass_kg
+    if not 0.01 <= ratio <= 100:
+        out.append(f"[ball] mass_g {model.ball_mass_kg * 1000:g} ({ratio:.3g} times the leaf's "
+                   f"{model.tables.mass_kg * 1000:.3g} g)")
+    return "; ".join(out) if out else "no input lies outside its stated range: look at [ball] mass_g, radius_mm and " \
+        "modulus_MPa first"
+
+
 @dataclass(frozen=True, eq=False)
 class DropResult:
     outcome: str
@@ -99,6 +138,8 @@ class DropResult:
     note: str
     max_overlap_m: dict
     series: dict = field(repr=False)
+    work: dict = field(default_factory=dict, repr=False)
+    """Integration steps, events and force evaluations the run took (not in the JSON)."""
 
     def to_json_dict(self) -> dict:
         """The object ``leaffab drop --json`` prints (keys fixed by the README's CLI reference)."""
@@ -116,9 +157,9 @@ class DropResult:
         }
 
 
-def _system(model, closed: bool, stuck: bool, s: float):
+def _system(model, closed: bool, stuck: bool, s: float, work: list):
     """(derivative, forces) of the equations of motion on one branch in one stick/slip mode, as
-    closures over plain floats."""
+    closures over plain floats; each evaluation of the forces adds one to ``work[0]``."""
     tab = model.tables
     b = tab.closed if closed else tab.open
     m = model.ball_mass_kg
@@ -137,6 +178,7 @@ def _system(model, closed: bool, stuck: bool, s: float):
     mg, Mg = m * G, M * G
 
     def forces(y):
+        work[0] += 1
         zb, vb, psi, w, zo, vo = y[0], y[1], y[2], y[3], y[4], y[5]
         ic = int((psi - psi0) / dpsi)
         ic = 0 if ic < 0 else (ncell - 1 if ic >= ncell else ic)
@@ -314,9 +356,9 @@ def simulate_drop(model, height_m: float, *, t_max_s: float = DEFAULT_TIME_S, st
     decisions off (for the tests).
     """
     if not (math.isfinite(height_m) and 0 < height_m <= MAX_HEIGHT_M):
-        raise LeaffabError(f"--height: must be in (0, {MAX_HEIGHT_M:g}] m, got {height_m:g}")
+        raise ValueError(f"drop height must be in (0, {MAX_HEIGHT_M:g}] m, got {height_m!r}")  # callers check theirs
     if not (0 < t_max_s <= MAX_TIME_S):
-        raise LeaffabError(f"time limit must be in (0, {MAX_TIME_S:g}] s, got {t_max_s:g}")
+        raise ValueError(f"time limit must be in (0, {MAX_TIME_S:g}] s, got {t_max_s!r}")
     if stop_at not in ("outcome", "trigger", "never"):
         raise ValueError(stop_at)
     tab = model.tables
@@ -325,7 +367,7 @@ def simulate_drop(model, height_m: float, *, t_max_s: float = DEFAULT_TIME_S, st
     psi0, z0 = model.open_psi_rad, model.rest_z_O_m
     apex = z0 + tab.open.top(psi0)
     if height_m < apex + START_GAP_M:
-        raise LeaffabError(f"--height {height_m:g} m is below the open leaf's apex ({apex * 1000:.1f} mm above the plate)")
+        raise BelowApexError(height_m, apex)
     t_c = math.sqrt(2.0 * (height_m - apex - START_GAP_M) / G)
     samples = []
     closed = False
@@ -342,7 +384,8 @@ def simulate_drop(model, height_m: float, *, t_max_s: float = DEFAULT_TIME_S, st
     y = (apex + START_GAP_M + R, -G * t_c, psi0, 0.0, z0, 0.0, 0.0)
     t = t_c
     stuck, s = True, 0.0
-    deriv, forces = _system(model, closed, stuck, s)
+    work = [0]
+    deriv, forces = _system(model, closed, stuck, s, work)
 
     def slip_sign(yy):
         Fb, Qp, Fz, P, resist, I, I1, a, a1 = forces(yy)
@@ -355,7 +398,7 @@ def simulate_drop(model, height_m: float, *, t_max_s: float = DEFAULT_TIME_S, st
     """Without crease hysteresis and friction nothing resists at psidot = 0: no stick, no turns."""
     s = slip_sign(y) if hysteretic else 1.0
     stuck = s == 0.0
-    deriv, forces = _system(model, closed, stuck, s)
+    deriv, forces = _system(model, closed, stuck, s, work)
     f = deriv(y)
     h = 1e-5
     atol = ATOL
@@ -393,11 +436,16 @@ def simulate_drop(model, height_m: float, *, t_max_s: float = DEFAULT_TIME_S, st
             err += r * r
         return y1, f1, math.sqrt(err / 7)
 
+    def out_of_work(what: str):
+        return DropWorkError(f"{model.design_name}: a drop from {height_m:g} m did not settle within {what} "
+                             f"({t:.3g} s simulated; bounds of docs/model.md §9): {_suspects(model)}")
+
     while t < t_max_s:
         steps += 1
         if steps > MAX_STEPS:
-            note = f"stopped after {MAX_STEPS} steps"
-            break
+            raise out_of_work(f"{MAX_STEPS} integration steps")
+        if work[0] > MAX_EVALUATIONS:
+            raise out_of_work(f"{MAX_EVALUATIONS} evaluations of the forces")
         h = min(h, max_step, t_max_s - t)
         y1, f1, err = step(y, f, h)
         if err > 1.0:
@@ -435,9 +483,7 @@ def simulate_drop(model, height_m: float, *, t_max_s: float = DEFAULT_TIME_S, st
             t1 = t + th * h
             events += 1
             if events > MAX_EVENTS:
-                note = f"stopped after {MAX_EVENTS} stick/slip and flat-state events"
-                y, t = y1, t1
-                break
+                raise out_of_work(f"{MAX_EVENTS} stick/slip and flat-state events")
             if name == "flat":
                 w2, v2, lost = _project(model, y1, not closed)
                 closed = not closed
@@ -460,7 +506,7 @@ def simulate_drop(model, height_m: float, *, t_max_s: float = DEFAULT_TIME_S, st
                 s = 1.0 if w_new > 0 else -1.0
             elif name == "turn":
                 y1 = (y1[0], y1[1], y1[2], 0.0, y1[4], y1[5], y1[6])
-                deriv, forces = _system(model, closed, False, s)
+                deriv, forces = _system(model, closed, False, s, work)
                 s = slip_sign(y1)
             elif name == "unstick":
                 s = slip_sign(y1)
@@ -470,7 +516,7 @@ def simulate_drop(model, height_m: float, *, t_max_s: float = DEFAULT_TIME_S, st
             stuck = s == 0.0 and y1[3] == 0.0
             if not stuck and s == 0.0:
                 s = 1.0 if y1[3] > 0 else -1.0
-            deriv, forces = _system(model, closed, stuck, s)
+            deriv, forces = _system(model, closed, stuck, s, work)
             f1 = deriv(y1)
             h = max(h * th, 1e-7)
         else:
@@ -533,4 +579,4 @@ def simulate_drop(model, height_m: float, *, t_max_s: float = DEFAULT_TIME_S, st
     }
     del E0
     return DropResult(outcome, float(height_m), tab.offset_m * 1000.0, triggered, t_trigger, t_decided, impacts,
-                      note, max_ov, series)
+                      note, max_ov, series, {"steps": steps, "events": events, "evaluations": work[0]})

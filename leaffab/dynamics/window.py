@@ -58,8 +58,10 @@ def trigger_height(model, *, lo: float | None = None, hi: float | None = None, t
     """Lowest height in [lo, hi] whose drop leaves the leaf closed, by bisection (hi is doubled up
     to MAX_HEIGHT_M until a drop triggers); None when none does."""
     apex = _apex(model)
+    if apex >= MAX_HEIGHT_M:
+        return None  # the ball cannot even reach the open leaf from the highest drop the model makes
     lo = max(apex, lo if lo is not None else apex)
-    hi = hi if hi is not None else max(2 * lo, 0.3)
+    hi = min(hi if hi is not None else max(2 * lo, 0.3), MAX_HEIGHT_M)
     while not _triggers(model, hi, **sim):
         if hi >= MAX_HEIGHT_M:
             return None
