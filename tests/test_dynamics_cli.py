@@ -138,3 +138,16 @@ def test_tune_target_window_picks_the_largest_margin_and_the_tuned_design_holds_
     code, out, err = run_cli("drop", tuned, "--height", "0.6", "--json")
     assert code == 0, err
     assert json.loads(out)["outcome"] == "grasp"
+
+
+def test_report_fits_the_designs_calibration_file_once(run_cli, tmp_path, monkeypatch):
+    """The report's calibration and its drop window come from one fit of the design's test file."""
+    import leaffab.calibration as calibration
+
+    fits = []
+    inner = calibration.calibrate_file
+    monkeypatch.setattr(calibration, "calibrate_file", lambda *a, **k: fits.append(a) or inner(*a, **k))
+    code, out, err = run_cli("report", template_path("paper-prototype"), "-o", tmp_path / "r.html",
+                             "--design-space-grid", "2")
+    assert code == 0, err
+    assert len(fits) == 1

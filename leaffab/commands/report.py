@@ -15,8 +15,6 @@ def register(sub) -> None:
                    "(no_trigger, grasp or trigger_no_hold)")
     p.add_argument("--band", action="store_true", help="add the bands of the capture window (leaffab window "
                    "--band; about 10 s) and, for the paper's prototype, the input values its 360 mm drop would need")
-    p.add_argument("--window", action="store_true", help="kept for old scripts: the capture window is always in the "
-                   "report now")
     common.add_design_space_grid_argument(p)
     p.add_argument("-o", "--output", required=True, metavar="REPORT.html", help="report file to write")
     p.set_defaults(run=run)
@@ -43,8 +41,8 @@ def run(args) -> int:
 
     ab = solve(design)  # one laminate as cut for the window and the report
     try:
-        window = report_window(design, inputs_from_args(args, design, as_built=ab), band=args.band,
-                               progress=common.progress)
+        inputs = inputs_from_args(args, design, as_built=ab, resolved=(values, result))  # fitted once, above
+        window = report_window(design, inputs, band=args.band, progress=common.progress)
     except NotBistableError:
         window = None
     rep = make_report(design, calibration=values, calibration_result=result, drops=drops, drops_path=args.drops,

@@ -16,8 +16,6 @@ def register(sub) -> None:
     p.add_argument("--band", action="store_true",
                    help="add h_trigger_band_m and h_escape_band_m: each uncertain input at its range ends, one at a "
                    "time (docs/model.md §9); fills 'sensitivity' with those runs")
-    p.add_argument("--no-sensitivity", action="store_true",
-                   help="kept for old scripts: the sensitivity runs are made only with --band")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(run=run)
 
@@ -54,6 +52,7 @@ def summary(doc: dict) -> str:
     ]
     if doc["calibration_synthetic"]:
         lines.append("  note: the calibration comes from SYNTHETIC data; its numbers stand in for a real test")
+    lines += [f"  note: {note}" for note in doc["notes"]]
     for r in doc["sensitivity"]:
         lines.append(f"  {r['input']:<17} {r['change']}: h_trigger {mm(r['h_trigger_m'])}, h_escape {mm(r['h_escape_m'])}")
     return "\n".join(lines)

@@ -69,16 +69,17 @@ def drop_inputs(design, values, result, *, cal_json=None, synthetic: bool, ball_
                       as_built)
 
 
-def inputs_from_args(args, design, *, as_built=None) -> DropInputs:
+def inputs_from_args(args, design, *, as_built=None, resolved=None) -> DropInputs:
     """The inputs of ``drop``, ``window``, ``predict``, ``report`` and ``tune --target-window`` from
     their command-line arguments: the calibration exactly as ``predict`` resolves it
-    (:func:`leaffab.prediction.calibrated.resolve_calibration`), then :func:`drop_inputs`."""
+    (:func:`leaffab.prediction.calibrated.resolve_calibration`; ``resolved``, its (values, result),
+    when the caller has already resolved it, so a test file is fitted once), then :func:`drop_inputs`."""
     from leaffab.prediction.calibrated import resolve_calibration
     from leaffab.prediction.synthetic import run_is_synthetic
 
     calibration = getattr(args, "calibration", None)
-    values, result = resolve_calibration(design, calibration=calibration,
-                                         no_calibration=getattr(args, "no_calibration", False))
+    values, result = resolved if resolved is not None else resolve_calibration(
+        design, calibration=calibration, no_calibration=getattr(args, "no_calibration", False))
     synthetic = values is not None and run_is_synthetic(args, design)
     return drop_inputs(design, values, result, cal_json=calibration if result is None else None, synthetic=synthetic,
                        ball_mass_g=getattr(args, "ball_mass", None), offset_mm=getattr(args, "offset_mm", 0.0) or 0.0,
@@ -163,6 +164,7 @@ def window_document(design, inputs: DropInputs, *, band: bool = False, progress=
         "calibration_synthetic": inputs.synthetic,
         "inputs": input_table(design, model, inputs.loss_range),
         "design": design.name,
+        "notes": list(model.notes),
     }
     if band and w.h_trigger_m is not None:
         def build(**kw):
