@@ -1,6 +1,8 @@
 """Where a design family can be made: ``leaffab cut`` tried over the (L1, L2) plane for
-one n, with the design's own stack and fabrication settings on a sheet large enough, and for each
-design that is refused the physical reason, in a few words."""
+one n, with the design's own stack and fabrication settings, and for each design that is refused
+the physical reason, in a few words. The map answers for the design's own bed (``sheet_mm``, as
+drawn or turned by 90 deg); a design that cuts only on a bigger one is a class of its own,
+:data:`LARGER_BED`."""
 
 from __future__ import annotations
 
@@ -26,7 +28,10 @@ _REASONS = (
     ("pieces instead of", "set-backs swallow a panel"),
     ("overlap or touch", "PET strips overlap"),
     ("kerf", "feature below the kerf"),
+    ("strike the pins", "laser head strikes the pins"),
 )
+LARGER_BED = "on a larger bed"
+"""The reason given for a design that cuts, but whose frame fits the bed in neither orientation."""
 
 
 @dataclass(frozen=True)
@@ -40,11 +45,18 @@ class SpacePoint:
 
     @property
     def cuts(self) -> bool:
+        """True when it cuts on the design's own bed."""
         return self.reason is None
+
+    @property
+    def cuts_on_larger_bed(self) -> bool:
+        return self.reason == LARGER_BED
 
 
 def reason_of(message: str) -> str:
     """A short name for the refusal ``message``."""
+    if message.startswith("[fabrication] sheet_mm"):
+        return LARGER_BED
     for needle, name in _REASONS:
         if needle in message:
             return name
@@ -52,22 +64,70 @@ def reason_of(message: str) -> str:
 
 
 def variant(design, L1_mm: float, L2_mm: float):
-    """``design`` with other L1, L2 (outer main crease scaled with L1) on a sheet large enough."""
+    """``design`` with other L1, L2 (outer main crease scaled with L1) on a sheet large enough
+    (the design's own bed is checked apart, :func:`try_cut`)."""
     p = design.pattern
     pattern = replace(p, L1_mm=float(L1_mm), L2_mm=float(L2_mm), outer_length_mm=float(L1_mm) * p.outer_length_mm / p.L1_mm)
     fab = replace(design.fabrication, sheet_mm=(1e4, 1e4))
     return replace(design, pattern=pattern, fabrication=fab, source=None)
 
 
-def try_cut(design) -> str | None:
-    """None if ``leaffab cut`` would write files for ``design``, else its error message."""
+def try_cut(design, *, bed_mm=None) -> str | None:
+    """None if ``leaffab cut`` would write files for ``design``, else its error message. With
+    ``bed_mm``, a design that cuts but whose frame fits that bed in neither orientation gets the
+    bed refusal's message (:func:`leaffab.fabrication.bed.check_bed`).
+
+    This is the whole of ``leaffab cut`` short of writing: every layer compensated
+    (:func:`leaffab.asbuilt.fabricate`) and the files drawn from the shop plan
+    (:func:`leaffab.fabrication.cutset.cut_outputs`, which checks the pins); the map makes the
+    same checks faster with :func:`trial_cut`."""
     from leaffab.asbuilt.views import fabricate
+    from leaffab.fabrication.cutset import cut_outputs
 
     try:
-        fabricate(design, suggest=False)
+        fab = fabricate(design, suggest=False)
+        cut_outputs(design, fab=fab, formats=())
+        if bed_mm is not None:
+            _check_bed(design, fab.plan, fab.kerf_mm, bed_mm)
     except LeaffabError as exc:
         return str(exc)
     return None
+
+
+def trial_cut(design, *, bed_mm=None, sections_checked: set | None = None) -> str | None:
+    """:func:`try_cut`'s answer from the same checks in the same order, without the work no check
+    reads: the as-built model (:func:`leaffab.asbuilt.solve`, its plan not kept in the
+    :class:`~leaffab.asbuilt.model.PlanCache`, which a map of trial designs would only flush) and
+    :func:`leaffab.fabrication.cutset.check_leaf` (every layer built and tidied, no kerf-compensated
+    outlines, liner strips or marks). ``sections_checked`` carries the cross-sections found clear
+    from one trial design to the next (:func:`leaffab.fabrication.laminate.check_sections`); the
+    trial designs of one map share the stack and settings that the section sweep depends on. The
+    shop plan's one refusal, pins the laser head would strike, depends on the stack alone
+    (:func:`leaffab.fabrication.jig.head_check`)."""
+    from leaffab.asbuilt.model import solve
+    from leaffab.fabrication.cutset import check_leaf
+    from leaffab.fabrication.jig import head_check
+    from leaffab.fabrication.kerf import kerf_for
+
+    try:
+        ab = solve(design, cache=None)
+        plan = ab.require_plan()
+        check_leaf(plan, ab.covers, ab.springs.perforations, sections_checked=sections_checked)
+        head_check(design.fabrication, plan.stack)
+        if bed_mm is not None:
+            _check_bed(design, plan, kerf_for(design), bed_mm)
+    except LeaffabError as exc:
+        return str(exc)
+    return None
+
+
+def _check_bed(design, plan, kerf_mm: float, bed_mm) -> None:
+    from leaffab.fabrication.bed import check_bed
+    from leaffab.fabrication.cutset import layer_label
+
+    f = design.fabrication
+    check_bed(plan.outline.bounds, max((layer_label(design, s, kerf_mm) for s in plan.stack), key=len),
+              hole_diameter_mm=f.pin_diameter_mm + f.pin_clearance_mm, sheet_mm=bed_mm)
 
 
 def grid_points(value: int | str | None = None, *, environ=None) -> int:
@@ -90,19 +150,28 @@ def grid_points(value: int | str | None = None, *, environ=None) -> int:
 
 def cut_map(design, *, points: int = GRID_POINTS, L1_mm=None, ratios=None, progress=None) -> tuple[SpacePoint, ...]:
     """Every (L1, L2 = ratio L1) of the grid for the design's n (``points`` squared over L1
-    40..150 mm and L2/L1 0.25..0.7, or the given ``L1_mm`` and ``ratios``), in row order;
+    40..150 mm and L2/L1 0.25..0.7, or the given ``L1_mm`` and ``ratios``), in row order, each
+    a :func:`trial_cut` (the verdict :func:`try_cut`, the whole fabrication, gives);
     ``progress`` hears the trial cuts done (:mod:`leaffab.progress`)."""
     from leaffab.progress import counted, silent
 
     L1s = np.linspace(*L1_RANGE_MM, points) if L1_mm is None else np.asarray(L1_mm, dtype=float)
     rs = np.linspace(*RATIO_RANGE, points) if ratios is None else np.asarray(ratios, dtype=float)
     out = []
+    sections: set = set()  # the trial designs differ in L1 and L2 only (trial_cut)
     for r, L1 in counted(progress or silent, "design space: trial cuts", [(r, L1) for r in rs for L1 in L1s]):
         L2 = round(float(L1 * r), 3)
-        msg = try_cut(variant(design, float(L1), L2))
+        msg = trial_cut(variant(design, float(L1), L2), bed_mm=design.fabrication.sheet_mm,
+                        sections_checked=sections)
         out.append(SpacePoint(float(L1), L2, None if msg is None else reason_of(msg), msg))
     return tuple(out)
 
 
 def success_rate(points) -> float:
+    """Fraction of the points that cut on the design's own bed."""
     return sum(p.cuts for p in points) / len(points)
+
+
+def larger_bed_rate(points) -> float:
+    """Fraction of the points that cut only on a larger bed."""
+    return sum(p.cuts_on_larger_bed for p in points) / len(points)

@@ -54,6 +54,10 @@ def run(args) -> int:
         raise LeaffabError(f"--kerf {args.kerf:g}: expected a kerf width >= 0 mm")
     outdir = Path(args.output)  # an empty -o is refused by the CLI, never read as "."
     design = common.load(args)
+    import json
+
+    from leaffab.fabrication.manifest import manifest_notes
+
     progress = common.progress(args)
     progress("cut: the laminate as cut")
     fab = fabricate(design, kerf_mm=args.kerf)
@@ -63,6 +67,6 @@ def run(args) -> int:
     written, notes = atomic.publish_folder(outdir, outputs, protect=common.inputs(args, design))
     for path in written:
         print(path)
-    for note in notes:
+    for note in manifest_notes(json.loads(outputs["manifest.json"])) + notes:
         print(f"leaffab: note: {note}", file=sys.stderr)
     return 0

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from leaffab.commands import common
 from leaffab.commands.quantities import drop_height, length_option
 
@@ -44,6 +46,7 @@ def summary(result, model) -> str:
     ]
     if result.note:
         lines.append(f"  note: {result.note}")
+    lines += [f"  note: {note}" for note in model.notes]
     return "\n".join(lines)
 
 
@@ -59,12 +62,22 @@ def run(args) -> int:
         plot_fmt = common.require_suffix(args.plot, tuple("." + f for f in FORMATS), "--plot").suffix.lower()[1:]
     if args.gif:
         common.require_suffix(args.gif, (".gif",), "--gif")
+    from leaffab.dynamics.simulate import MAX_TIME_S, BelowApexError
+    from leaffab.errors import LeaffabError
+
+    # --height is checked by its parser (mm, in (0, 10 m]: quantities.DROP_HEIGHT)
+    if not (math.isfinite(args.time_limit) and 0 < args.time_limit <= MAX_TIME_S):
+        raise LeaffabError(f"--time-limit: must be in (0, {MAX_TIME_S:g}] s, got {args.time_limit:g}")
     design = common.load(args)
     progress = common.progress(args)
     progress("drop: drop model (leaf geometry and contact tables)")
     model = build_model(design, inputs_from_args(args, design))
     progress(f"drop: simulating a drop from {args.height:g} mm")
-    result = simulate_drop(model, args.height / 1000.0, t_max_s=args.time_limit)
+    try:
+        result = simulate_drop(model, args.height / 1000.0, t_max_s=args.time_limit)
+    except BelowApexError as exc:
+        raise LeaffabError(f"--height {args.height:g} mm is below the open leaf's apex ({exc.apex_m * 1000:.1f} mm "
+                           "above the plate)") from None
     outputs = {}
     if plot_fmt:
         from leaffab.dynamics.figures import drop_figure
@@ -79,7 +92,7 @@ def run(args) -> int:
         outputs[args.gif] = drop_gif(model, pattern_for(design), result)
     atomic.write_many(outputs, protect=common.inputs(args, design))
     if args.json:
-        common.print_json(result.to_json_dict())
+        common.print_json({**result.to_json_dict(), "notes": list(model.notes)})
     else:
         print(summary(result, model))
     return 0

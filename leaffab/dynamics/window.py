@@ -79,8 +79,10 @@ def trigger_height(model, *, lo: float | None = None, hi: float | None = None, t
     """Lowest height in [lo, hi] whose drop leaves the leaf closed, by bisection (hi is doubled up
     to MAX_HEIGHT_M until a drop triggers); None when none does."""
     apex = _apex(model)
+    if apex >= MAX_HEIGHT_M:
+        return None  # the ball cannot even reach the open leaf from the highest drop the model makes
     lo = max(apex, lo if lo is not None else apex)
-    hi = hi if hi is not None else max(2 * lo, 0.3)
+    hi = min(hi if hi is not None else max(2 * lo, 0.3), MAX_HEIGHT_M)
     while not _triggers(model, hi, tick, **sim):
         if hi >= MAX_HEIGHT_M:
             return None
@@ -161,6 +163,18 @@ SPREAD_ATTR = {"kappa_per_width": "kappa_per_width_sd", "rest_angle_deg": "rest_
 replicate coupons), when the calibration has one."""
 
 
+ERR_ATTR = {"kappa_per_width": "kappa_per_width_stderr", "rest_angle_deg": "rest_angle_stderr_deg"}
+
+
+def calibration_error(calibration, attr: str) -> float:
+    """The standard error the band gives a calibration value (``attr`` of :data:`SPREAD_ATTR`): the
+    fit's, and a pooled calibration's between-specimen spread (a standard deviation) in quadrature
+    when it carries one."""
+    pooled = getattr(calibration, "spread", None)
+    sd = float(getattr(pooled, SPREAD_ATTR[attr], 0.0) or 0.0) if pooled is not None else 0.0
+    return math.hypot(getattr(calibration, ERR_ATTR[attr]), sd)
+
+
 @dataclass(frozen=True)
 class Sensitivity:
     input: str
@@ -183,15 +197,9 @@ def band_cases(base_model, calibration=None, *, loss_range=None, design=None) ->
     if calibration is not None:
         from leaffab.prediction.threshold import Z95
 
-        for name, attr, err_attr, unit in (("kappa_per_width", "kappa_per_width", "kappa_per_width_stderr",
-                                            "N*mm/rad/mm"),
-                                           ("rest_angle", "rest_angle_deg", "rest_angle_stderr_deg", "deg")):
-            v, err = getattr(calibration, attr), getattr(calibration, err_attr)
-            # a pooled calibration's between-specimen spread (a standard deviation), when it carries one,
-            # adds to the fit's standard error
-            pooled = getattr(calibration, "spread", None)
-            sd = float(getattr(pooled, SPREAD_ATTR[attr], 0.0) or 0.0) if pooled is not None else 0.0
-            err = math.hypot(err, sd)
+        for name, attr, unit in (("kappa_per_width", "kappa_per_width", "N*mm/rad/mm"),
+                                 ("rest_angle", "rest_angle_deg", "deg")):
+            v, err = getattr(calibration, attr), calibration_error(calibration, attr)
             if err > 0:
                 for sign in (-1, 1):
                     x = v + sign * Z95 * err

@@ -78,7 +78,7 @@ def _headline(pred, drops, calibration, not_bistable, window=None, synthetic=Fal
                 f"{_mm(ht)}</strong>" + (f" (band {_mm(band[0])} to {_mm(band[1])})" if band else "")
                 + (f" and <strong>is held up to {_mm(he)}</strong>" if he is not None else
                    f" and <strong>is held up to at least {_mm(window['escape_search_limit_m'])}</strong> (no drop up "
-                   "to the search limit escapes)")
+                   "to the search limit escapes; the model is axisymmetric and cannot show a ball leaving sideways)")
                 + f" (drop model, docs/model.md §9). The quasi-static bound is h* = {_mm(pred.threshold_height_m)} "
                 f"(95 % interval {_mm(lo)} to {_mm(hi)}): the energy barrier alone, dE_g = {_mJ(pred.delta_E_g_J)} "
                 f"({_barrier_source(pred)}); dE_r = {_mJ(pred.delta_E_r_J)}, xi = {pred.xi:+.3f}." + flag)
@@ -219,23 +219,28 @@ def _layers_section(fab, manifest) -> H.Section:
 def _space_section(design, progress, grid: int) -> tuple[H.Section, dict]:
     """Where this design family cuts: ``leaffab cut`` tried on a grid of (L1, L2) for the design's n
     with its own stack and settings."""
-    from leaffab.asbuilt.design_space import cut_map, success_rate
+    from leaffab.asbuilt.design_space import cut_map, larger_bed_rate, success_rate
     from leaffab.report.space_figure import space_figure
 
     points = cut_map(design, points=grid, progress=within(progress, "report"))
     p = design.pattern
     svg = space_figure(points, n=p.n_cell, L1_mm=p.L1_mm, L2_mm=p.L2_mm)
-    rate = success_rate(points)
+    rate, larger = success_rate(points), larger_bed_rate(points)
+    bed = design.fabrication.sheet_mm
     body = (f"<p><code>leaffab cut</code> tried on a {grid} x {grid} grid of L1 = 40 to 150 mm and L2/L1 = 0.25 to 0.7 for "
-            f"n = {p.n_cell}, with this design's layers and fabrication settings on a sheet large enough: "
-            f"{100 * rate:.0f} % of them cut. A refused design is refused for a physical reason, which "
+            f"n = {p.n_cell}, with this design's layers and fabrication settings: {100 * rate:.0f} % of them cut on "
+            f"its bed ({bed[0]:g} x {bed[1]:g} mm, as drawn or turned by 90 deg), {100 * larger:.0f} % more only on "
+            "a larger bed. A refused design is refused for a physical reason, which "
             "<code>leaffab cut</code> names together with a change that makes it cut.</p>")
-    body += H.figure(svg, f"Designs that cut (green) and the reason for those that do not; the star is {design.name}.")
+    body += H.figure(svg, f"Designs that cut on this bed (green), on a larger bed only (amber), and the reason for "
+                     f"those that do not; the star is {design.name}.")
     refused = [q for q in points if not q.cuts]
     if refused:
         body += H.table(["L1", "L2", "reason"], [[f"{q.L1_mm:g} mm", f"{q.L2_mm:g} mm", q.reason] for q in refused])
-    data = {"n_cell": p.n_cell, "grid_points": grid, "success_rate": rate,
-            "points": [{"L1_mm": q.L1_mm, "L2_mm": q.L2_mm, "cuts": q.cuts, "reason": q.reason} for q in points]}
+    data = {"n_cell": p.n_cell, "grid_points": grid, "success_rate": rate, "larger_bed_rate": larger,
+            "sheet_mm": list(bed),
+            "points": [{"L1_mm": q.L1_mm, "L2_mm": q.L2_mm, "cuts": q.cuts, "cuts_on_larger_bed": q.cuts_on_larger_bed,
+                        "reason": q.reason} for q in points]}
     return H.Section("design-space", "Where it can be made", body), data
 
 
@@ -362,16 +367,18 @@ def _window_section(window: dict) -> H.Section:
     if paper is not None:
         body += f"<h3>The paper's drop</h3><p>The paper's prototype grasped the ball from {PAPER_DROP_MM:g} mm: {H.esc(paper['verdict'])}.</p>"
         if "solutions" not in paper and ht is not None and PAPER_DROP_MM < ht * 1000:
-            body += ("<p><code>leaffab report --band</code> adds the band and solves for the value each input alone "
-                     "would need for a 360 mm drop to trigger.</p>")
-        if paper.get("solutions") == []:
-            body += "<p>No single input within its bracket lets a 360 mm drop trigger.</p>"
+            body += ("<p><code>leaffab report --band</code> adds the band and solves, for every input that could explain "
+                     "the difference (the drop model's and the crease's), for the value it alone would need for a 360 mm "
+                     "drop to trigger.</p>")
         if paper.get("solutions"):
-            body += ("<p>Each input alone would have to take this value for a 360 mm drop to trigger (no default "
-                     "was moved):</p>")
-            body += H.table(["input", "default", "value for 360 mm to trigger"],
-                            [[r["label"], f"{r['default']:.3g}", f"{r['needed']:.3g} ({'or less' if r['triggers_when'] == 'below' else 'or more'})"]
-                             for r in paper["solutions"]])
+            body += ("<p>Each input alone, everything else as it stands, would have to take this value for a 360 mm "
+                     "drop to trigger (no default was moved):</p>")
+            body += H.table(["input", "now", "value for 360 mm to trigger", "plausible range", "inside it?"],
+                            [_paper_row(r) for r in paper["solutions"]])
+        if paper.get("conclusion"):
+            body += f"<p>{H.esc(paper['conclusion'])}</p>"
+        if paper.get("escape"):
+            body += f"<p>{H.esc(paper['escape'])}</p>"
     body += (f"<p>Leaf mass {window['leaf_mass_g']:.2f} g, crease loss factor {window['loss_factor']:.3g} "
              f"({H.esc(window['loss_factor_source'])}).</p>")
     body += H.table(["input", "value", "range", "source"],
@@ -382,6 +389,25 @@ def _window_section(window: dict) -> H.Section:
                         [[r["input"], r["change"], mm(r["h_trigger_m"]), mm(r["h_escape_m"])] for r in window["sensitivity"]])
     body += H.table(["height", "outcome"], [[_mm(r["height_m"]), r["outcome"]] for r in window["sweep"]])
     return H.Section("window", "Capture window (drop simulation)", body)
+
+
+def _paper_row(r: dict) -> list[str]:
+    """One row of the paper's-drop table (:func:`leaffab.dynamics.paper.solve_for_paper`)."""
+    unit = f" {r['unit']}" if r.get("unit") else ""
+    if r["needed"] is None:
+        searched = r.get("searched")
+        needed = "none" + (f" in {searched[0]:.3g}-{searched[1]:.3g}{unit}" if searched else "")
+    else:
+        needed = f"{r['needed']:.3g}{unit} ({'or less' if r['triggers_when'] == 'below' else 'or more'})"
+        if "standard_errors" in r:
+            needed += f", {r['standard_errors']:+.0f} standard errors"
+        if r.get("cuts"):
+            c = r["cuts"]
+            needed += f": {c['count']} cuts per crease, gap at most {c['gap_max_mm']:.2f} mm"
+    rng = r.get("plausible_range")
+    plausible = "—" if rng is None else f"{rng[0]:.3g}-{rng[1]:.3g}{unit}: {r['range_covers']}"
+    inside = {True: "yes", False: "no", None: "—"}[r.get("inside_range")]
+    return [r["label"], f"{r['default']:.3g}{unit}", needed, plausible, inside]
 
 
 def _tuning_section(design, calibration) -> tuple[H.Section, list]:
@@ -425,7 +451,8 @@ def _provenance_section(design, calibration, calibration_result, drops_path, ver
 
 def make_report(design: Design, *, calibration=None, calibration_result=None, drops=(), drops_path=None,
                 fabrication=None, progress=lambda msg: None, window: dict | None = None,
-                as_built=None, space_grid: int | None = None, calibration_svg: bytes | None = None) -> ReportResult:
+                as_built=None, space_grid: int | None = None, calibration_svg: bytes | None = None,
+                shop=None) -> ReportResult:
     """Build the report for ``design``.
 
     Parameters
@@ -447,6 +474,9 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
         layers, since every number in it rests on the upper-bound covered length.
     calibration_svg
         The calibration figure already rendered (``build`` writes it as calibration.svg), or None.
+    shop
+        The :func:`~leaffab.fabrication.shop.shop_plan` of ``fabrication`` when the caller has made
+        it (``build``, for its cut files); made here once otherwise, for the manifest and assembly.
     space_grid
         Points per axis of the design-space map
         (:func:`leaffab.asbuilt.design_space.grid_points`: default from the environment, else 5).
@@ -501,7 +531,11 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
     progress("report: crease pattern")
     sections.append(_pattern_section(design))
     if fab is not None:
-        data["manifest"] = manifest_dict(fab)
+        if shop is None:
+            from leaffab.fabrication.shop import shop_plan
+
+            shop = shop_plan(fab)
+        data["manifest"] = manifest_dict(fab, plan=shop)
         sections.append(_layers_section(fab, data["manifest"]))
     else:
         data["manifest"] = None
@@ -529,7 +563,7 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
             section, data["tuning"] = _tuning_section(design, calibration)
             sections.append(section)
     if fab is not None:
-        sections.append(H.Section("assembly", "Assembly", H.markdown_lite(assembly_markdown(fab))))
+        sections.append(H.Section("assembly", "Assembly", H.markdown_lite(assembly_markdown(fab, plan=shop))))
     section, data["inputs"] = _provenance_section(design, calibration, calibration_result, drops_path, data["versions"])
     sections.append(section)
 
