@@ -61,7 +61,7 @@ def test_the_window_job_reports_its_stages_and_gives_the_window_of_leaffab_windo
     stages = [s["stage"] for s in seen]
     assert any(st.startswith("window") for st in stages)
     assert all(s["elapsed_s"] >= 0 for s in seen) and done["elapsed_s"] >= max(s["elapsed_s"] for s in seen[:-1])
-    r = subprocess.run([sys.executable, "-m", "leaffab", "window", "--no-sensitivity", "--json"], capture_output=True,
+    r = subprocess.run([sys.executable, "-m", "leaffab", "window", "--json"], capture_output=True,
                        text=True, check=True)
     want = json.loads(r.stdout)
     got = done["result"]

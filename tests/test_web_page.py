@@ -185,7 +185,7 @@ def test_the_capture_window_shows_its_progress_can_be_cancelled_and_agrees_with_
     wait_for(page, "document.querySelector('#window-result').textContent === 'Search cancelled.'")
     page.click("#find-window")
     ends = wait_for(page, "(e => e && e.dataset.hTriggerM)(document.querySelector('#window-result .ends'))", 600)
-    want = json.loads(cli("window", "--no-sensitivity", "--json"))
+    want = json.loads(cli("window", "--json"))
     assert float(ends) == pytest.approx(want["h_trigger_m"], abs=1e-9)
     escape = page.get_attribute("#window-result .ends", "data-h-escape-m")
     assert (escape == "" and want["h_escape_m"] is None) or float(escape) == pytest.approx(want["h_escape_m"], abs=1e-9)
