@@ -36,8 +36,21 @@ def test_render_draws_every_layer_file_of_the_folder_in_manifest_order(own_cut, 
         assert img.size[0] == 400
         assert img.size[1] == pytest.approx(400 * h / w, abs=3)  # the drawing's own proportions
         rgb = np.asarray(img.convert("RGBA").convert("RGB")).astype(int)
-        red = (rgb[..., 0] > 180) & (rgb[..., 1] < 120) & (rgb[..., 2] < 120)
-        assert red.sum() > 50, name  # the CUT layer's red lines are drawn
+        # the cutting lines (CUT; KISS and LINER for an adhesive cut on its liner, where the liner's
+        # lines may cover the kiss cut's) are drawn in their DXF layer's colour
+        doc = ezdxf.readfile(own_cut / f"{name}.dxf")
+        cutting = [la for la in ("CUT", "KISS", "LINER") if any(e.dxf.layer == la for e in doc.modelspace())]
+        assert cutting, name
+        shown = []
+        for la in cutting:
+            colour = np.array(ezdxf.colors.aci2rgb(doc.layers.get(la).dxf.color))
+            # an antialiased line is its colour blended with the white sheet: 255 - pixel is a
+            # multiple of 255 - colour
+            ink, want = 255 - rgb, 255 - colour
+            size = np.linalg.norm(ink, axis=-1)
+            cos = (ink @ want) / np.maximum(size * np.linalg.norm(want), 1e-9)
+            shown.append(int(((cos > 0.97) & (size > 60)).sum()))
+        assert max(shown) > 50 and (shown[0] > 50 or cutting[0] != "CUT"), (name, cutting, shown)
 
 
 def test_render_of_a_users_design_is_not_the_prototypes_picture(own_cut, tmp_path, run_cli):

@@ -228,7 +228,9 @@ def test_every_table_of_the_report_renders_as_an_html_table(report):
 
     html = (report / "report.html").read_text()
     # No Markdown table left as text anywhere (a table's own cells and the design file's <pre> aside).
-    pipes = [line for line in _report_text_outside(html, ("table", "pre", "script", "style")) if line.count("|") >= 2]
+    # A Markdown table row starts and ends with a pipe ("M = k |rho - rest|" inside a sentence is none).
+    pipes = [line for line in _report_text_outside(html, ("table", "pre", "script", "style"))
+             if line.strip().startswith("|") and line.strip().endswith("|") and line.count("|") >= 2]
     assert pipes == []
 
     class Tables(HTMLParser):

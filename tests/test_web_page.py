@@ -251,7 +251,10 @@ def test_units_and_defaults_read_as_in_the_readme(page):
             assert first == f"default {r_default}", (section, key, hint)
         assert hint.endswith(r_range.replace("`", "")), (section, key, hint)
         seen.add((section, key))
-    assert seen == set(readme)
+    from leaffab.design.schema import SECTIONS
+
+    edited = {s.name for s in SECTIONS if s.web}  # [[laser]]: the page keeps a design's values as loaded
+    assert seen == {k for k in readme if k[0] in edited}
     assert "default: none" not in page.inner_text("#design-form")
     assert page.inner_text('#s-pattern .field:has(#f-pattern-outer_length_mm) .hint').startswith("default L1_mm")
 

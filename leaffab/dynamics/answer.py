@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from leaffab.dynamics import defaults as D
+from leaffab.progress import silent
 
 BAND_COVERS = ("each uncertain input at the ends of its stated range, one at a time (the calibration's stiffness "
                "and rest angle at +-1.96 standard errors; ball modulus and restitution, tip friction, plate "
@@ -135,7 +136,7 @@ def input_table(design, model, loss_range=None) -> list[dict]:
     return rows
 
 
-def window_document(design, inputs: DropInputs, *, band: bool = False, progress=lambda msg: None) -> dict:
+def window_document(design, inputs: DropInputs, *, band: bool = False, progress=silent) -> dict:
     """The ``leaffab window --json`` object (keys fixed by the README's CLI reference)."""
     from leaffab.dynamics.window import capture_window, margin_height, paired_band, sensitivity
     from leaffab.prediction.threshold import predict
@@ -223,7 +224,7 @@ def rounded(x: float) -> float:
     return float(f"{x:.3g}") if math.isfinite(x) else x
 
 
-def report_window(design, inputs: DropInputs, *, band: bool = False, progress=lambda msg: None) -> dict:
+def report_window(design, inputs: DropInputs, *, band: bool = False, progress=silent) -> dict:
     """The window document the report shows: :func:`window_document`, and for the paper's prototype
     the verdict on its 360 mm drop (:mod:`leaffab.dynamics.paper`): where it falls, what the model
     says of the paper's escapes, and when the drop falls outside the band the value each input

@@ -21,6 +21,7 @@ import math
 from dataclasses import dataclass, replace
 
 from leaffab.dynamics import defaults as D
+from leaffab.progress import silent
 
 PAPER_DROP_M = 0.360
 """The paper's one recorded drop of its prototype: 360 mm, grasped (paper, Fig. DropTest b)."""
@@ -185,7 +186,7 @@ def _row(c: Candidate, needed, side) -> dict:
     return row
 
 
-def solve_for_paper(design, inputs, *, build, progress=lambda msg: None) -> list[dict]:
+def solve_for_paper(design, inputs, *, build, progress=silent) -> list[dict]:
     """For each input of :func:`candidates` alone, the value at which a 360 mm drop just triggers
     and whether it lies in its plausible range (``needed`` None: no value in the bracket searched
     does), then the PET's effective width from the stiffness's row (:func:`width_row`). ``build``

@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass
 
 from leaffab.dynamics.simulate import MAX_HEIGHT_M, simulate_drop
+from leaffab.progress import silent
 
 ESCAPE_LIMIT_FACTOR = 3.0
 """h_escape is searched up to 3 h_trigger (and at most MAX_HEIGHT_M)."""
@@ -232,7 +233,7 @@ def _kind(layer):
 
 
 def sensitivity(build, base_model, base: Window, calibration=None, *, loss_range=None, design=None,
-                progress=lambda msg: None) -> list[Sensitivity]:
+                progress=silent) -> list[Sensitivity]:
     """Both window ends at each end of each uncertain input (:func:`band_cases`). ``build(**kw)``
     rebuilds the model (kwargs of :func:`leaffab.dynamics.model.drop_model`)."""
     out = []

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from leaffab import __version__
 from leaffab.design import Design, dump_design
-from leaffab.progress import within
+from leaffab.progress import silent, within
 from leaffab.report import html as H
 
 PACKAGES = ("numpy", "scipy", "shapely", "ezdxf", "svgwrite", "matplotlib")
@@ -450,7 +450,7 @@ def _provenance_section(design, calibration, calibration_result, drops_path, ver
 
 
 def make_report(design: Design, *, calibration=None, calibration_result=None, drops=(), drops_path=None,
-                fabrication=None, progress=lambda msg: None, window: dict | None = None,
+                fabrication=None, progress=silent, window: dict | None = None,
                 as_built=None, space_grid: int | None = None, calibration_svg: bytes | None = None,
                 shop=None) -> ReportResult:
     """Build the report for ``design``.
