@@ -1,0 +1,133 @@
+"""Running evaluations: in this process, on a local process pool, or on a Dask cluster
+(``dask.distributed``; leaffab has no scheduler of its own). Each task is one row
+(:class:`leaffab.sweep.evaluate.Task`); results come back in any order and are handed to
+``on_result`` as they finish, so the caller can checkpoint them.
+
+A pool or a cluster never changes a result: a row is a pure function of its task, and the table is
+sorted by row at the end.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterable
+
+INSTALL_HINT = "pip install 'leaffab[sweep]'"
+IN_FLIGHT_PER_WORKER = 4
+"""Tasks handed out ahead per worker: enough to keep every worker busy, few enough that an
+interrupted run has not queued the whole sweep."""
+
+
+def _init_worker() -> None:
+    """A pool worker is one of several on the machine: one thread each (numpy's BLAS and OpenMP
+    would otherwise start a thread per core in every worker)."""
+    for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(name, "1")
+
+
+def run_tasks(tasks: Iterable, *, workers: int = 1, scheduler: str | None = None,
+              on_result: Callable[[tuple], None]) -> None:
+    """Evaluate every task; ``on_result((row, row_id, columns))`` is called once per task as it
+    finishes. ``workers`` 1 runs in this process; more use a process pool; ``scheduler`` (a Dask
+    scheduler address, ``tcp://HOST:PORT``) sends the tasks to that cluster instead."""
+    from leaffab.sweep.evaluate import evaluate_task
+
+    tasks = list(tasks)
+    if not tasks:
+        return
+    if scheduler is not None:
+        _run_dask(tasks, scheduler, on_result)
+    elif workers <= 1:
+        for task in tasks:
+            on_result(evaluate_task(task))
+    else:
+        _run_pool(tasks, workers, on_result)
+
+
+def _run_pool(tasks: list, workers: int, on_result) -> None:
+    import multiprocessing
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    from leaffab.sweep.evaluate import evaluate_task
+
+    # spawn: a fresh interpreter per worker, as on a cluster; fork would copy this process's threads
+    # and signal handlers into the workers.
+    context = multiprocessing.get_context("spawn")
+    pending = set()
+    queue = iter(tasks)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_init_worker)
+    try:
+        for task in queue:
+            pending.add(pool.submit(evaluate_task, task))
+            if len(pending) >= workers * IN_FLIGHT_PER_WORKER:
+                break
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for future in done:
+                on_result(future.result())
+                task = next(queue, None)
+                if task is not None:
+                    pending.add(pool.submit(evaluate_task, task))
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def connect(scheduler: str):
+    """A Dask client of the scheduler at ``scheduler``; a one-line error when Dask is missing, the
+    scheduler does not answer or its workers run another leaffab."""
+    from leaffab.errors import LeaffabError
+
+    try:
+        from distributed import Client
+    except ImportError:
+        raise LeaffabError(f"--scheduler {scheduler}: running on a Dask cluster needs dask.distributed: "
+                           f"{INSTALL_HINT}") from None
+    try:
+        client = Client(scheduler, timeout=20, set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise LeaffabError(f"--scheduler {scheduler}: cannot connect to a Dask scheduler there ({exc})") from None
+    try:
+        versions = client.run(_worker_version)
+    except Exception as exc:  # noqa: BLE001 - any failure of the cluster is the same message
+        client.close()
+        raise LeaffabError(f"--scheduler {scheduler}: the workers did not answer ({type(exc).__name__}: {exc})") from None
+    ours = _worker_version()
+    other = sorted({v for v in versions.values() if v != ours})
+    if not versions:
+        client.close()
+        raise LeaffabError(f"--scheduler {scheduler}: the cluster has no workers")
+    if other:
+        client.close()
+        raise LeaffabError(f"--scheduler {scheduler}: workers run {', '.join(other)}, this run {ours}; "
+                           "install the same leaffab on every worker")
+    return client
+
+
+def _worker_version() -> str:
+    """leaffab's version and the evaluation's (what makes rows comparable)."""
+    import leaffab
+    from leaffab.sweep.evaluate import EVALUATION_VERSION
+
+    return f"leaffab {leaffab.__version__} (evaluation {EVALUATION_VERSION})"
+
+
+def _run_dask(tasks: list, scheduler: str, on_result) -> None:
+    from distributed import as_completed
+
+    from leaffab.sweep.evaluate import evaluate_task
+
+    client = connect(scheduler)
+    try:
+        workers = max(1, len(client.scheduler_info().get("workers", {})))
+        queue = iter(tasks)
+        # range first: zip would otherwise draw one task too many from the queue and drop it
+        first = [client.submit(evaluate_task, t, pure=False) for _, t in zip(range(workers * IN_FLIGHT_PER_WORKER), queue)]
+        running = as_completed(first, loop=client.loop)
+        for future in running:
+            on_result(future.result())
+            future.release()
+            task = next(queue, None)
+            if task is not None:
+                running.add(client.submit(evaluate_task, task, pure=False))
+    finally:
+        client.close()
