@@ -27,7 +27,7 @@ from leaffab import __version__
 from leaffab.errors import Interrupted, LeaffabError
 
 COMMANDS = ("init", "build", "pattern", "landscape", "xi_map", "simulate", "shape", "inspect", "calibrate", "predict",
-            "drop", "window", "tune", "sweep", "report", "cut", "coupon", "serve")
+            "drop", "window", "tune", "sweep", "design_for", "report", "cut", "coupon", "serve")
 """Subcommand modules under :mod:`leaffab.commands`, in the order ``--help`` lists them."""
 
 

@@ -3,8 +3,9 @@
 (:class:`leaffab.sweep.evaluate.Task`); results come back in any order and are handed to
 ``on_result`` as they finish, so the caller can checkpoint them.
 
-A pool or a cluster never changes a result: a row is a pure function of its task, and the table is
-sorted by row at the end.
+A pool or a cluster never changes a result: a row is a pure function of its task, and tables are
+sorted by row. One :class:`Engine` keeps its pool or its client across several batches (the
+design search sends many small ones).
 """
 
 from __future__ import annotations
@@ -25,51 +26,101 @@ def _init_worker() -> None:
         os.environ.setdefault(name, "1")
 
 
+class Engine:
+    """Where tasks run: ``workers`` 1 in this process, more on a local process pool, or the Dask
+    cluster at ``scheduler`` (``tcp://HOST:PORT``). Use it as a context manager; the pool or the
+    client is started at the first batch and closed at the end."""
+
+    def __init__(self, *, workers: int = 1, scheduler: str | None = None):
+        self.workers = max(1, int(workers))
+        self.scheduler = scheduler
+        self._pool = None
+        self._client = None
+
+    def __enter__(self) -> Engine:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+        if self._client is not None:
+            self._client.close()
+            self._client = None
+
+    def run(self, tasks: Iterable, on_result: Callable[[tuple], None]) -> None:
+        """Evaluate every task; ``on_result((row, row_id, columns))`` once per task as it finishes."""
+        from leaffab.sweep.evaluate import evaluate_task
+
+        tasks = list(tasks)
+        if not tasks:
+            return
+        if self.scheduler is not None:
+            self._run_dask(tasks, on_result)
+        elif self.workers == 1 or len(tasks) == 1 and self._pool is None:
+            for task in tasks:
+                on_result(evaluate_task(task))
+        else:
+            self._run_pool(tasks, on_result)
+
+    def _run_pool(self, tasks: list, on_result) -> None:
+        from concurrent.futures import FIRST_COMPLETED, wait
+
+        from leaffab.sweep.evaluate import evaluate_task
+
+        if self._pool is None:
+            import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor
+
+            # spawn: a fresh interpreter per worker, as on a cluster; fork would copy this process's
+            # threads and signal handlers into the workers.
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context("spawn"),
+                                             initializer=_init_worker)
+        pool = self._pool
+        queue = iter(tasks)
+        # range first: zip would otherwise draw one task too many from the queue and drop it
+        pending = {pool.submit(evaluate_task, t) for _, t in zip(range(self.workers * IN_FLIGHT_PER_WORKER), queue)}
+        try:
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    on_result(future.result())
+                    task = next(queue, None)
+                    if task is not None:
+                        pending.add(pool.submit(evaluate_task, task))
+        except BaseException:
+            for future in pending:
+                future.cancel()
+            raise
+
+    def _run_dask(self, tasks: list, on_result) -> None:
+        from distributed import as_completed
+
+        from leaffab.sweep.evaluate import evaluate_task
+
+        if self._client is None:
+            self._client = connect(self.scheduler)
+        client = self._client
+        workers = max(1, len(client.scheduler_info().get("workers", {})))
+        queue = iter(tasks)
+        first = [client.submit(evaluate_task, t, pure=False) for _, t in zip(range(workers * IN_FLIGHT_PER_WORKER), queue)]
+        running = as_completed(first, loop=client.loop)
+        for future in running:
+            on_result(future.result())
+            future.release()
+            task = next(queue, None)
+            if task is not None:
+                running.add(client.submit(evaluate_task, task, pure=False))
+
+
 def run_tasks(tasks: Iterable, *, workers: int = 1, scheduler: str | None = None,
               on_result: Callable[[tuple], None]) -> None:
-    """Evaluate every task; ``on_result((row, row_id, columns))`` is called once per task as it
-    finishes. ``workers`` 1 runs in this process; more use a process pool; ``scheduler`` (a Dask
-    scheduler address, ``tcp://HOST:PORT``) sends the tasks to that cluster instead."""
-    from leaffab.sweep.evaluate import evaluate_task
-
-    tasks = list(tasks)
-    if not tasks:
-        return
-    if scheduler is not None:
-        _run_dask(tasks, scheduler, on_result)
-    elif workers <= 1:
-        for task in tasks:
-            on_result(evaluate_task(task))
-    else:
-        _run_pool(tasks, workers, on_result)
-
-
-def _run_pool(tasks: list, workers: int, on_result) -> None:
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-
-    from leaffab.sweep.evaluate import evaluate_task
-
-    # spawn: a fresh interpreter per worker, as on a cluster; fork would copy this process's threads
-    # and signal handlers into the workers.
-    context = multiprocessing.get_context("spawn")
-    pending = set()
-    queue = iter(tasks)
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_init_worker)
-    try:
-        for task in queue:
-            pending.add(pool.submit(evaluate_task, task))
-            if len(pending) >= workers * IN_FLIGHT_PER_WORKER:
-                break
-        while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for future in done:
-                on_result(future.result())
-                task = next(queue, None)
-                if task is not None:
-                    pending.add(pool.submit(evaluate_task, task))
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+    """Evaluate every task once on a new :class:`Engine`."""
+    with Engine(workers=workers, scheduler=scheduler) as engine:
+        engine.run(tasks, on_result)
 
 
 def connect(scheduler: str):
@@ -92,10 +143,10 @@ def connect(scheduler: str):
         client.close()
         raise LeaffabError(f"--scheduler {scheduler}: the workers did not answer ({type(exc).__name__}: {exc})") from None
     ours = _worker_version()
-    other = sorted({v for v in versions.values() if v != ours})
     if not versions:
         client.close()
         raise LeaffabError(f"--scheduler {scheduler}: the cluster has no workers")
+    other = sorted({v for v in versions.values() if v != ours})
     if other:
         client.close()
         raise LeaffabError(f"--scheduler {scheduler}: workers run {', '.join(other)}, this run {ours}; "
@@ -109,25 +160,3 @@ def _worker_version() -> str:
     from leaffab.sweep.evaluate import EVALUATION_VERSION
 
     return f"leaffab {leaffab.__version__} (evaluation {EVALUATION_VERSION})"
-
-
-def _run_dask(tasks: list, scheduler: str, on_result) -> None:
-    from distributed import as_completed
-
-    from leaffab.sweep.evaluate import evaluate_task
-
-    client = connect(scheduler)
-    try:
-        workers = max(1, len(client.scheduler_info().get("workers", {})))
-        queue = iter(tasks)
-        # range first: zip would otherwise draw one task too many from the queue and drop it
-        first = [client.submit(evaluate_task, t, pure=False) for _, t in zip(range(workers * IN_FLIGHT_PER_WORKER), queue)]
-        running = as_completed(first, loop=client.loop)
-        for future in running:
-            on_result(future.result())
-            future.release()
-            task = next(queue, None)
-            if task is not None:
-                running.add(client.submit(evaluate_task, task, pure=False))
-    finally:
-        client.close()

@@ -26,14 +26,12 @@ class Outcome:
     internal_errors: int
 
 
-def evaluate_many(tasks: list[Task], *, workers: int = 1, scheduler: str | None = None,
-                  done: dict[str, dict] | None = None, checkpoints: Checkpoints | None = None,
+def evaluate_many(tasks: list[Task], engine, *, done: dict[str, dict] | None = None,
+                  checkpoints: Checkpoints | None = None,
                   progress: Callable[[int, int], None] = lambda finished, total: None) -> tuple[dict[str, dict], int]:
-    """{row_id: evaluated columns} for every task, evaluating only the ids missing from ``done``
-    (each distinct id once), and how many were evaluated. Finished rows go to ``checkpoints`` as
-    they come."""
-    from leaffab.sweep.engine import run_tasks
-
+    """{row_id: evaluated columns} for every task, evaluating on ``engine``
+    (:class:`leaffab.sweep.engine.Engine`) only the ids missing from ``done`` (each distinct id
+    once), and how many were evaluated. Finished rows go to ``checkpoints`` as they come."""
     results = dict(done or {})
     missing: dict[str, Task] = {}
     for t in tasks:
@@ -53,7 +51,7 @@ def evaluate_many(tasks: list[Task], *, workers: int = 1, scheduler: str | None 
         progress(finished, total)
 
     try:
-        run_tasks(missing.values(), workers=workers, scheduler=scheduler, on_result=on_result)
+        engine.run(missing.values(), on_result)
     finally:
         if checkpoints is not None:
             checkpoints.flush()  # an interrupted run keeps what it finished
@@ -89,8 +87,10 @@ def run_sweep(spec, inputs: Inputs, output: Path, *, workers: int = 1, scheduler
     done.update(checkpoints.load())
     wanted = {t.row_id for t in tasks}
     reused = len(wanted & done.keys())
-    results, computed = evaluate_many(tasks, workers=workers, scheduler=scheduler, done=done,
-                                      checkpoints=checkpoints, progress=progress)
+    from leaffab.sweep.engine import Engine
+
+    with Engine(workers=workers, scheduler=scheduler) as engine:
+        results, computed = evaluate_many(tasks, engine, done=done, checkpoints=checkpoints, progress=progress)
     key_kinds = [(k.name, k.key.kind) for k in spec.keys]
     columns = store.columns_of(key_kinds)
     rows = []
