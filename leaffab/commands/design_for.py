@@ -23,6 +23,9 @@ def register(sub) -> None:
     stack.add_argument("--stack", metavar="DESIGN.toml", help="take them from this design file instead")
     p.add_argument("--fix", action="append", default=[], metavar="KEY=VALUE",
                    help="pin a design value (e.g. pattern.n_cell=5, pet.creases='[\"boundary\"]'); repeatable")
+    p.add_argument("--range", action="append", default=[], metavar="KEY=LO:HI[:STEP]",
+                   help="search a value over another range (pattern.L2_mm and pattern.outer_length_mm as multiples of "
+                   "L1); repeatable")
     p.add_argument("--top", type=int, default=3, metavar="K", help="how many designs to write (default 3)")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
     p.add_argument("--json", action="store_true", help="print design-for.json to standard output")
@@ -110,6 +113,7 @@ def run(args) -> int:
                            f"mm bed allows (a leaf that fits holds an object of radius at most {r_max:.0f} mm; "
                            "docs/model.md §11)")
     fix = S.parse_fix(args.fix)
+    S.parse_ranges(args.range, fixed=fix)  # bad ranges fail before the calibration runs
 
     from leaffab.dynamics.inputs import calibration_and_loss
     from leaffab.prediction.design_pet import design_pet_values
@@ -126,7 +130,8 @@ def run(args) -> int:
     design_name = f"{base.name}-for-{mass:g}g-r{radius:g}mm"
     fixed = {"design.name": design_name, "ball.mass_g": mass, "ball.radius_mm": radius,
              "fabrication.sheet_mm": list(bed), **fix}
-    space = S.search_space(base, radius_mm=radius, bed_mm=bed, fixed=fixed, pet_values=pet_values)
+    space = S.search_space(base, radius_mm=radius, bed_mm=bed, fixed=fixed, pet_values=pet_values,
+                           ranges=S.parse_ranges(args.range, fixed=fixed))
 
     from leaffab.designfor.search import DEFAULT_MAX_EVALUATIONS, DEFAULT_SAMPLES, Evaluator, Settings, search
     from leaffab.sweep.engine import Engine
@@ -172,7 +177,8 @@ def _outputs(result, query, space, settings, base_data, base_source, outdir):
     from leaffab.designfor.objective import REQUIREMENTS
     from leaffab.designfor.output import design_entry, html_page, toml_text
     from leaffab.pattern import pattern_for
-    from leaffab.pattern.svg import crease_pattern_svg
+    from leaffab.pattern.plot import crease_pattern_figure
+    from leaffab.plots.output import figure_bytes
     from leaffab.sweep import store
     from leaffab.sweep.evaluate import BAND_SOURCE, RESULT_COLUMNS
     from leaffab.sweep.keys import with_values
@@ -188,7 +194,7 @@ def _outputs(result, query, space, settings, base_data, base_source, outdir):
                          f"{query.radius_mm:g} mm object dropped from {query.drop_height_m * 1000:g} mm")
         files[name] = toml_text(design, c, rank=rank, count=count, query=query, space=space,
                                 relative_to=outdir).encode("utf-8")
-        svgs[name] = crease_pattern_svg(pattern_for(design), title=name)
+        svgs[name] = figure_bytes(crease_pattern_figure(pattern_for(design), title=f"{name}: n = {design.pattern.n_cell}"))
 
     for i, c in enumerate(feasible, 1):
         name = f"design-{i}.toml"
@@ -256,9 +262,11 @@ def _summary(doc: dict, outdir: str) -> str:
             lines.append(f"  closest: {outdir}/{c['file']} (window {mm(c['h_trigger_m'])} .. {mm(c['h_escape_m'])}, "
                          f"fails {c['fails']})")
         return "\n".join(lines)
+    searched = [v["key"] for v in doc["search"]["variables"]]
     for e in doc["designs"]:
         v = e["values"]
-        desc = ", ".join(f"{k.split('.')[-1]} {('+'.join(x) if isinstance(x, list) else x)}" for k, x in v.items())
+        desc = ", ".join(f"{k.split('.')[-1]} {('+'.join(v[k]) if isinstance(v[k], list) else v[k])}"
+                         for k in searched if k in v)
         lines.append(f"  {outdir}/{e['file']}: margin {e['margin']:.2f}; window {mm(e['h_trigger_m'])} .. "
                      f"{mm(e['h_escape_m'])}; leaf {e['leaf_mass_g']:.1f} g; {desc}")
     lines.append(f"  comparison: {outdir}/design-for.html")

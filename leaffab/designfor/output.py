@@ -86,8 +86,8 @@ def why_lost(c, winner) -> str:
                 "the hold": "the object escapes it (h above h_escape)"}[v.fails]
     side = "trigger" if v.trigger_term <= v.escape_term else "escape"
     end = "h_trigger" if side == "trigger" else "h_escape"
-    return (f"its nearer end is {end}: the drop height is {v.margin:.2f} band half-widths from it, against "
-            f"{w.margin:.2f} for the winner")
+    return (f"its nearer end is {end}: the drop height is {v.margin:.3f} band half-widths from it, against "
+            f"{w.margin:.3f} for the winner")
 
 
 def toml_text(design, c, *, rank: int, count: int, query: Query, space, relative_to) -> str:
@@ -97,20 +97,30 @@ def toml_text(design, c, *, rank: int, count: int, query: Query, space, relative
 
     r, v = c.row, c.verdict
     top, is_limit = escape_end(r)
+    what = (f"design {rank} of {count}" if v.fails is None
+            else f"the closest design (none meets every requirement; this one fails {v.fails})")
     lines = [
-        f"# leaffab design-for: design {rank} of {count} for an object of {query.mass_g:g} g and radius "
-        f"{query.radius_mm:g} mm dropped from {query.drop_height_m * 1000:g} mm, cut on a "
-        f"{query.bed_mm[0]:g} x {query.bed_mm[1]:g} mm bed with the stack of {query.stack}.",
-        f"# Capture window (drop model, docs/model.md §9): h_trigger {_mm(r.get('h_trigger_m'))} (band "
-        f"{_band_text(r.get('h_trigger_band_lo_m'), r.get('h_trigger_band_hi_m'))}), h_escape "
-        + (f"{_mm(r.get('h_escape_m'))} (band {_band_text(r.get('h_escape_band_lo_m'), r.get('h_escape_band_hi_m'))})"
-           if not is_limit else f"not found up to {_mm(top)} (the search limit stands in for it)") + ".",
-        f"# Margin {v.margin:.2f} band half-widths ({MARGIN_TEXT}); quasi-static h* = {_mm(r.get('h_star_m'))}.",
-        f"# Leaf {r.get('leaf_mass_g'):.2f} g, {r.get('leaf_width_mm'):.0f} x {r.get('leaf_height_mm'):.0f} mm flat.",
-        "# [ball] is the object: its mass and radius as given; its contact properties are the stack's "
-        + ", ".join(f"{k} = {val:g}" for k, val in query.contact.items()) + ".",
-        "",
+        f"# leaffab design-for: {what} for an object of {query.mass_g:g} g and radius {query.radius_mm:g} mm "
+        f"dropped from {query.drop_height_m * 1000:g} mm, cut on a {query.bed_mm[0]:g} x {query.bed_mm[1]:g} mm bed "
+        f"with the stack of {query.stack}.",
     ]
+    if r.get("h_trigger_m") is None:
+        lines.append("# Capture window (drop model, docs/model.md §9): none (" + (r.get("note") or "no window") + ").")
+    else:
+        lines.append(
+            f"# Capture window (drop model, docs/model.md §9): h_trigger {_mm(r.get('h_trigger_m'))} (band "
+            f"{_band_text(r.get('h_trigger_band_lo_m'), r.get('h_trigger_band_hi_m')) or 'not computed'}), h_escape "
+            + (f"{_mm(r.get('h_escape_m'))} (band {_band_text(r.get('h_escape_band_lo_m'), r.get('h_escape_band_hi_m'))})"
+               if not is_limit else f"not found up to {_mm(top)} (the search limit stands in for it)") + ".")
+    if v.margin is not None:
+        lines.append(f"# Margin {v.margin:.2f} band half-widths ({MARGIN_TEXT}); quasi-static h* = "
+                     f"{_mm(r.get('h_star_m'))}.")
+    if r.get("leaf_mass_g") is not None:
+        lines.append(f"# Leaf {r['leaf_mass_g']:.2f} g, {r['leaf_width_mm']:.0f} x {r['leaf_height_mm']:.0f} mm flat.")
+    if not r.get("cuts"):
+        lines.append("# It does not cut on the bed: " + (r.get("refusal") or "refused"))
+    lines += ["# [ball] is the object: its mass and radius as given; its contact properties are the stack's "
+              + ", ".join(f"{k} = {val:g}" for k, val in query.contact.items()) + ".", ""]
     searched = {var.key: var for var in space.variables}
     out = []
     section = None
@@ -164,9 +174,11 @@ def html_page(doc: dict, *, pattern_svgs: dict[str, bytes]) -> str:
     h_mm = doc["drop_height_m"] * 1000
     if designs:
         best = designs[0]
+        top = (f"to {_mm(best['h_escape_m'])}" if not best["escape_is_search_limit"]
+               else f"upwards, no escape found up to {_mm(best['escape_search_limit_m'])}")
         headline = (f"For a {q['mass_g']:g} g object of radius {q['radius_mm']:g} mm dropped from {h_mm:g} mm: "
                     f"<strong>{H.esc(best['file'])}</strong> captures it with a margin of {best['margin']:.2f} band "
-                    f"half-widths (window {_mm(best['h_trigger_m'])} to {_mm(best['h_escape_m'])}). "
+                    f"half-widths (window from {_mm(best['h_trigger_m'])} {top}). "
                     f"{doc['evaluated']} designs evaluated.")
     else:
         headline = (f"No design in the search space meets every requirement: <strong>{H.esc(doc['fails_first'])}"
@@ -179,14 +191,23 @@ def html_page(doc: dict, *, pattern_svgs: dict[str, bytes]) -> str:
                      _num(vals.get("pattern.L2_mm")), _num(vals.get("pattern.outer_length_mm")),
                      "+".join(vals.get("pet.creases", []) or []) or "-", _num(vals.get("pet.cut_length_mm")),
                      _num(vals.get("pet.gap_mm")),
-                     f"{e['leaf_size_mm'][0]:.0f} x {e['leaf_size_mm'][1]:.0f} mm" if e["leaf_size_mm"][0] else "-",
+                     f"{e['leaf_size_mm'][0]:.0f}x{e['leaf_size_mm'][1]:.0f}" if e["leaf_size_mm"][0] else "-",
                      f"{e['leaf_mass_g']:.2f} g" if e["leaf_mass_g"] is not None else "-",
                      _mm(e["h_star_m"]), _mm(e["h_trigger_m"]), _band_text(*(e["h_trigger_band_m"] or (None, None))),
                      _mm(e["h_escape_m"]) if not e["escape_is_search_limit"] else f"> {_mm(e['escape_search_limit_m'])}",
                      _band_text(*(e["h_escape_band_m"] or (None, None))),
-                     "-" if e["margin"] is None else f"{e['margin']:.2f}", e["why_lost"] or ("winner" if e["rank"] == 1 else "-")])
+                     "-" if e["margin"] is None else f"{e['margin']:.2f}"])
     body = H.table(["file", "n", "L1", "L2", "outer", "PET creases", "cut", "gap", "leaf (flat)", "leaf mass", "h*",
-                    "h_trigger", "band", "h_escape", "band", "margin", "why it ranks lower"], rows)
+                    "h_trigger", "band", "h_escape", "band", "margin"], rows)
+    body += ('<p class="note">Lengths in mm; h* is the quasi-static bound (docs/model.md §6); "> X" means no escape '
+             "up to the search limit X.</p>")
+    lost = [f"<li><strong>{H.esc(e['file'])}</strong>: {H.esc(e['why_lost'])}</li>" for e in entries if e.get("why_lost")]
+    if lost:
+        body += "<p>Why the runner-up designs lost:</p><ul>" + "".join(lost) + "</ul>"
+    if not designs and doc.get("closest"):
+        c = doc["closest"]
+        body += (f"<p>The closest design fails <strong>{H.esc(c['fails'] or '-')}</strong>"
+                 + (f": {H.esc(c['refusal'])}" if c.get("refusal") else "") + ".</p>")
     if entries:
         body += H.figure(windows_figure(entries, doc["drop_height_m"]),
                          "Capture windows of the designs; a hatched bar has no h_escape up to the search limit.")
@@ -208,7 +229,8 @@ def html_page(doc: dict, *, pattern_svgs: dict[str, bytes]) -> str:
         "(3 h_trigger) the limit stands in for it with the trigger band's relative width: that margin is a lower bound.</p>"
         f"<p>The object: {q['mass_g']:g} g, radius {q['radius_mm']:g} mm. Its contact properties are the stack's [ball] "
         f"values: {H.esc(', '.join(f'{k} = {v:g}' for k, v in q['contact'].items()))}. Crease loss factor "
-        f"{doc['loss_factor'] if doc['loss_factor'] is not None else 'default'} ({H.esc(doc['loss_factor_source'] or 'the model default')}).</p>")
+        f"{format(doc['loss_factor'], '.3g') if doc['loss_factor'] is not None else 'the default'} "
+        f"({H.esc(doc['loss_factor_source'] or 'the model default')}).</p>")
     sections.append(H.Section("margin", "Requirements and margin", margin))
     s = doc["search"]
     search_rows = [[v["key"], v["values"], v["source"]] for v in s["variables"]]

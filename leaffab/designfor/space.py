@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from leaffab.errors import LeaffabError
@@ -162,13 +162,62 @@ def parse_fix(items: list[str]) -> dict[str, Any]:
     return out
 
 
+def parse_ranges(items: list[str], *, fixed: dict[str, Any]) -> dict[str, tuple[float, float, float | None]]:
+    """``--range KEY=LO:HI[:STEP]`` as {key: (lo, hi, step or None)}. L2 and the outer length are
+    searched as multiples of L1, so their range is given as such; n_cell's bounds are integers."""
+    from leaffab.sweep.keys import check_value, design_key
+
+    out = {}
+    for item in items or ():
+        name, _, text = (s.strip() for s in item.partition("="))
+        where = f"--range {item}"
+        if name not in SEARCHED or name == "pet.creases":
+            searched = ", ".join(k for k in SEARCHED if k != "pet.creases")
+            raise LeaffabError(f"{where}: {name!r} is not a searched value with a range (those are: {searched})")
+        if name in fixed:
+            raise LeaffabError(f"{where}: {name} is also pinned by --fix")
+        try:
+            parts = [float(x) for x in text.split(":")]
+        except ValueError:
+            parts = []
+        if len(parts) not in (2, 3) or not all(math.isfinite(x) for x in parts):
+            raise LeaffabError(f"{where}: expected KEY=LOW:HIGH or KEY=LOW:HIGH:STEP")
+        lo, hi, step = parts[0], parts[1], (parts[2] if len(parts) == 3 else None)
+        if lo > hi or (step is not None and step <= 0):
+            raise LeaffabError(f"{where}: expected LOW <= HIGH and a STEP > 0")
+        if name == "pattern.n_cell" and not all(float(x).is_integer() for x in parts):
+            raise LeaffabError(f"{where}: n_cell is a whole number of cells")
+        if name in ("pattern.L2_mm", "pattern.outer_length_mm"):
+            if lo <= 0:
+                raise LeaffabError(f"{where}: give {name} as a multiple of L1 > 0 (e.g. 0.3:0.5)")
+        else:
+            dkey = design_key(name, where=where)
+            for x in (lo, hi):
+                check_value(dkey, int(x) if dkey.key.kind == "int" else x, where="--range")
+        out[name] = (lo, hi, step)
+    return out
+
+
+def _ranged(v: Variable, ranges) -> Variable:
+    if v.key not in ranges:
+        return v
+    lo, hi, step = ranges[v.key]
+    if v.key == "pattern.n_cell":
+        values = tuple(range(int(lo), int(hi) + 1, int(step or 1)))
+    else:
+        default = v.values[1] - v.values[0] if len(v.values) > 1 else 1.0
+        values = lattice(lo, hi, step or default)
+    return replace(v, values=values, source=f"--range {lo:g}:{hi:g}" + (f":{step:g}" if step else ""))
+
+
 def search_space(base, *, radius_mm: float, bed_mm: tuple[float, float], fixed: dict[str, Any],
-                 pet_values: tuple[float, float] | None) -> Space:
-    """The variables for ``base`` (a Design) and the object, less the ``fixed`` keys."""
+                 pet_values: tuple[float, float] | None, ranges: dict | None = None) -> Space:
+    """The variables for ``base`` (a Design) and the object, less the ``fixed`` keys, with the
+    default ranges replaced by ``ranges`` (:func:`parse_ranges`)."""
     side = usable_side_mm(bed_mm, pin_diameter_mm=base.fabrication.pin_diameter_mm,
                           pin_clearance_mm=base.fabrication.pin_clearance_mm)
     L1_lo, L1_hi = l1_range(radius_mm, side)
-    if L1_hi < L1_lo and "pattern.L1_mm" not in fixed:
+    if L1_hi < L1_lo and "pattern.L1_mm" not in fixed and "pattern.L1_mm" not in (ranges or {}):
         raise LeaffabError(f"--bed {bed_mm[0]:g}x{bed_mm[1]:g}: no leaf large enough to reach round an object of "
                            f"radius {radius_mm:g} mm fits this bed (L1 would have to lie in {L1_lo:g}..{L1_hi:g} mm)")
     candidates = (
@@ -182,7 +231,7 @@ def search_space(base, *, radius_mm: float, bed_mm: tuple[float, float], fixed: 
         Variable("pet.cut_length_mm", lattice(*CUT_LENGTH_MM), "cut length", "0 (no cuts) to 3 mm"),
         Variable("pet.gap_mm", lattice(*GAP_MM), "gap", "from the shortest bridge that holds (1 mm)"),
     )
-    variables = tuple(v for v in candidates if v.key not in fixed)
+    variables = tuple(_ranged(v, ranges or {}) for v in candidates if v.key not in fixed)
     if pet_values is None:
         # Without a PET spring to move (no kappa_per_width on a PET section), the PET set stays the stack's.
         variables = tuple(v for v in variables if v.key != "pet.creases")

@@ -38,6 +38,8 @@ class Engine:
         self._client = None
 
     def __enter__(self) -> Engine:
+        if self.scheduler is not None:  # a cluster that is not there fails before any work
+            self._client = connect(self.scheduler)
         return self
 
     def __exit__(self, *exc) -> None:
@@ -97,13 +99,13 @@ class Engine:
             raise
 
     def _run_dask(self, tasks: list, on_result) -> None:
+        if self._client is None:
+            self._client = connect(self.scheduler)
+        client = self._client
         from distributed import as_completed
 
         from leaffab.sweep.evaluate import evaluate_task
 
-        if self._client is None:
-            self._client = connect(self.scheduler)
-        client = self._client
         workers = max(1, len(client.scheduler_info().get("workers", {})))
         queue = iter(tasks)
         first = [client.submit(evaluate_task, t, pure=False) for _, t in zip(range(workers * IN_FLIGHT_PER_WORKER), queue)]

@@ -1,0 +1,107 @@
+"""Time the sweep engine and the design search (targets: one design evaluated, i.e. the cut check,
+the landscape and the window without band, under 3 s of CPU on the prototype's size; 2 workers at
+least 1.7 times the throughput of 1; ``design-for`` with default settings under 10 min on 2 cores,
+saying how many designs it evaluated).
+
+Run: python benchmarks/bench_sweep.py [--skip-design-for]
+Prints wall and CPU times. The machine may be shared: CPU time is the one to compare for one design;
+the throughput ratio is wall time and needs two idle cores, so the load average is printed with it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+from types import SimpleNamespace
+
+
+def _inputs():
+    from leaffab.design import load_design
+    from leaffab.dynamics.inputs import calibration_and_loss
+    from leaffab.resources import template_path
+    from leaffab.sweep.evaluate import Inputs
+
+    design = load_design(template_path("paper-prototype"))
+    cal, eta, src = calibration_and_loss(SimpleNamespace(calibration=None, no_calibration=False), design)
+    return design, Inputs(calibration=cal, loss_factor=eta, loss_source=src)
+
+
+def per_design() -> None:
+    from leaffab.sweep.evaluate import evaluate_design
+
+    design, inputs = _inputs()
+    cases = [("prototype (n 5, L1 70, L2 30)", design)]
+    for n in (4, 6, 8):
+        cases.append((f"n {n}", replace(design, pattern=replace(design.pattern, n_cell=n))))
+    cases.append(("L1 100, L2 45", replace(design, pattern=replace(design.pattern, L1_mm=100.0, L2_mm=45.0,
+                                                                     outer_length_mm=100.0))))
+    evaluate_design(design, inputs)  # imports and caches warmed
+    for label, d in cases:
+        best = (float("inf"), float("inf"))
+        for _ in range(3):
+            w0, c0 = time.perf_counter(), time.process_time()
+            evaluate_design(d, inputs)
+            best = min(best, (time.process_time() - c0, time.perf_counter() - w0))
+        print(f"one design, {label}: {best[0]:.2f} s CPU ({best[1]:.2f} s wall)  [target < 3 s CPU]")
+
+
+def throughput(rows: int = 16) -> None:
+    from leaffab.design.loader import parse_toml
+    from leaffab.inputfiles import read_input
+    from leaffab.resources import template_path
+    from leaffab.sweep.engine import Engine
+    from leaffab.sweep.evaluate import Task, row_id
+
+    _, inputs = _inputs()
+    path = template_path("paper-prototype")
+    data = parse_toml(read_input(path, what="design"), where=str(path))
+    gaps = [round(4.0 + 0.5 * i, 1) for i in range(rows + 2)]
+    tasks = [Task(i, row_id(data, {"pet.gap_mm": g}, inputs), data, str(path), (("pet.gap_mm", g),), inputs)
+             for i, g in enumerate(gaps)]
+    rates = {}
+    for workers in (1, 2):
+        with Engine(workers=workers) as engine:
+            engine.run(tasks[:workers], lambda r: None)  # the workers start and import leaffab
+            w0 = time.perf_counter()
+            engine.run(tasks[2:], lambda r: None)
+            wall = time.perf_counter() - w0
+        rates[workers] = rows / wall
+        print(f"{workers} worker{'s' if workers > 1 else ''}: {rows} designs in {wall:.1f} s wall = "
+              f"{rates[workers]:.2f} designs/s (load average {os.getloadavg()[0]:.1f})")
+    print(f"2 workers / 1 worker throughput: {rates[2] / rates[1]:.2f}x  [target >= 1.7x on two idle cores]")
+
+
+def design_for() -> None:
+    with tempfile.TemporaryDirectory() as d:
+        cmd = [sys.executable, "-m", "leaffab.cli", "design-for", "--object-mass", "50", "--object-radius", "40",
+               "--drop-height", "500", "-o", str(Path(d) / "out"), "--workers", "2", "--json"]
+        before = os.times()
+        w0 = time.perf_counter()
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        wall = time.perf_counter() - w0
+        after = os.times()
+        if r.returncode != 0:
+            print(r.stderr)
+            return
+        doc = json.loads(r.stdout)
+        cpu = (after.children_user - before.children_user) + (after.children_system - before.children_system)
+        best = doc["designs"][0] if doc["designs"] else None
+        print(f"design-for 50 g, r 40 mm, 500 mm, defaults, 2 workers: {wall:.0f} s wall, {cpu:.0f} s CPU (all "
+              f"processes), {doc['evaluated']} designs evaluated, {doc['banded']} banded  [target < 600 s wall on 2 "
+              f"cores]; load average {os.getloadavg()[0]:.1f}")
+        if best:
+            print(f"  best: {best['values']}, window {best['h_trigger_m'] * 1000:.0f}-{best['h_escape_m'] * 1000:.0f} mm, "
+                  f"margin {best['margin']:.2f}")
+
+
+if __name__ == "__main__":
+    per_design()
+    throughput()
+    if "--skip-design-for" not in sys.argv:
+        design_for()
