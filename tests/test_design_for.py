@@ -71,6 +71,12 @@ def test_margin_is_in_units_of_each_ends_band():
     assert v.margin == pytest.approx(3.0)
     assert verdict(row, 0.35).fails == "the barrier" and verdict(row, 0.85).fails == "the hold"
     assert verdict({**row, "cuts": False}, 0.5).fails == "the bed"
+    # An uneven band counts the half that faces the drop height: above h_trigger, below h_escape.
+    uneven = {**row, "h_trigger_band_lo_m": 0.30, "h_escape_band_hi_m": 1.5}
+    assert verdict(uneven, 0.5).trigger_term == pytest.approx(5.0) and verdict(uneven, 0.5).margin == pytest.approx(3.0)
+    # No escape up to the search limit: the limit stands in, with the trigger band's relative width.
+    open_top = {**row, "h_escape_m": None, "h_escape_band_lo_m": None, "h_escape_band_hi_m": None}
+    assert verdict(open_top, 0.5).escape_term == pytest.approx((1.2 - 0.5) / (0.02 / 0.4 * 1.2))
 
 
 @pytest.fixture(scope="module")
@@ -101,9 +107,8 @@ def brute_force_best():
         e = evaluate_design(d, Inputs(cal, eta, src, band=True))
         assert e.cuts and e.h_trigger_m is not None
         top = e.h_escape_m if e.h_escape_m is not None else e.escape_limit_m
-        bt = (e.h_trigger_band_hi_m - e.h_trigger_band_lo_m) / 2
-        be = ((e.h_escape_band_hi_m - e.h_escape_band_lo_m) / 2 if e.h_escape_m is not None
-              else bt / e.h_trigger_m * top)
+        bt = e.h_trigger_band_hi_m - e.h_trigger_m  # the band's half facing a height inside the window
+        be = e.h_escape_m - e.h_escape_band_lo_m if e.h_escape_m is not None else bt / e.h_trigger_m * top
         margin = min((h - e.h_trigger_m) / bt, (top - h) / be)
         if best is None or margin > best[0]:
             best = (margin, n, gap, e)

@@ -224,7 +224,8 @@ def _outputs(result, query, space, settings, base_data, base_source, outdir):
         "drop_height_m": query.drop_height_m,
         "bed_mm": list(query.bed_mm),
         "stack": query.stack,
-        "margin_definition": "min((h - h_trigger) / b_trigger, (h_escape - h) / b_escape); b: half-width of each end's band",
+        "margin_definition": "min((h - h_trigger) / b_trigger, (h_escape - h) / b_escape); b: the half of each end's band "
+                             "that faces the drop height (above h_trigger, below h_escape)",
         "band": BAND_SOURCE,
         "loss_factor": query.loss_factor,
         "loss_factor_source": query.loss_source,

@@ -6,8 +6,9 @@ and a drop from the height h triggers it: ``h_trigger <= h``), **the hold** (it 
 
     margin = min((h - h_trigger) / b_trigger, (h_escape - h) / b_escape)
 
-with ``b`` the half-width of each end's band: how many band half-widths the height may move (or
-the window's ends move against it) before the outcome changes. Without an h_escape up to the
+with ``b`` the half of each end's band that faces the drop height (the band above h_trigger, the
+band below h_escape; for a symmetric band, its half-width): how many of them the height may move,
+or the window's nearer end move towards it, before the outcome changes. Without an h_escape up to the
 search limit (3 h_trigger) the limit stands in for it, with the trigger band's relative width; the
 margin is then a lower bound.
 
@@ -59,14 +60,16 @@ def escape_end(row) -> tuple[float | None, bool]:
 
 
 def band_halfwidths(row) -> tuple[float, float] | None:
-    """(b_trigger, b_escape) from a row's bands; None when the row has no trigger band."""
-    lo, hi = row.get("h_trigger_band_lo_m"), row.get("h_trigger_band_hi_m")
-    if lo is None or hi is None:
+    """(b_trigger, b_escape): the part of the trigger band above h_trigger and of the escape band
+    below h_escape, the halves that face a drop height inside the window; None when the row has no
+    trigger band."""
+    hi = row.get("h_trigger_band_hi_m")
+    if hi is None:
         return None
-    bt = (hi - lo) / 2
-    elo, ehi = row.get("h_escape_band_lo_m"), row.get("h_escape_band_hi_m")
-    if elo is not None and ehi is not None:
-        be = (ehi - elo) / 2
+    bt = hi - row["h_trigger_m"]
+    elo = row.get("h_escape_band_lo_m")
+    if elo is not None and row.get("h_escape_m") is not None:
+        be = row["h_escape_m"] - elo
     else:
         limit, _ = escape_end(row)
         be = bt / row["h_trigger_m"] * limit

@@ -9,8 +9,8 @@ from dataclasses import dataclass
 
 from leaffab.designfor.objective import escape_end
 
-MARGIN_TEXT = ("margin = min((h - h_trigger) / b_trigger, (h_escape - h) / b_escape), b the half-width of each end's "
-               "band (docs/model.md §11)")
+MARGIN_TEXT = ("margin = min((h - h_trigger) / b_trigger, (h_escape - h) / b_escape), b the half of each end's band "
+               "that faces h (docs/model.md §11)")
 
 
 @dataclass(frozen=True)
@@ -221,7 +221,8 @@ def html_page(doc: dict, *, pattern_svgs: dict[str, bytes]) -> str:
         "h below h_escape). Among those that do, the best is the one the drop height sits deepest inside, "
         "counted in units of the uncertainty of the window's ends:</p>"
         "<pre>margin = min((h - h_trigger) / b_trigger, (h_escape - h) / b_escape)</pre>"
-        "<p>b_trigger and b_escape are the half-widths of the bands of the two ends. A margin of 2 means the "
+        "<p>b_trigger and b_escape are the halves of the two ends' bands that face the drop height (the trigger band "
+        "above h_trigger, the escape band below h_escape; for a symmetric band, its half-width). A margin of 2 means the "
         "drop height may move, or the window's nearer end may move towards it, by two half-widths of that end's band "
         "before the outcome changes. A margin in millimetres would favour large windows of large uncertainty; in bands it "
         "rewards the window that is both wide and well known.</p>"
