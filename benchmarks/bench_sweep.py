@@ -52,6 +52,10 @@ def per_design() -> None:
 
 
 def throughput(rows: int = 16) -> None:
+    """Designs per second with 1 and 2 workers (wall), and the CPU each design took in each case:
+    on a shared machine the wall ratio says how many cores were free, the CPU ratio what the pool
+    costs; on two idle cores the wall ratio is about 2 x (CPU per design, 1 worker) / (CPU per
+    design, 2 workers)."""
     from leaffab.design.loader import parse_toml
     from leaffab.inputfiles import read_input
     from leaffab.resources import template_path
@@ -64,17 +68,31 @@ def throughput(rows: int = 16) -> None:
     gaps = [round(4.0 + 0.5 * i, 1) for i in range(rows + 2)]
     tasks = [Task(i, row_id(data, {"pet.gap_mm": g}, inputs), data, str(path), (("pet.gap_mm", g),), inputs)
              for i, g in enumerate(gaps)]
-    rates = {}
+    def lifetime(workers: int, batch: list) -> tuple[float, float]:
+        """(wall of the batch after the warm-up, CPU of this process and its workers over the
+        engine's whole life, their start included)."""
+        t0, c0 = os.times(), time.process_time()
+        engine = Engine(workers=workers)
+        engine.run(tasks[:workers], lambda r: None)  # the workers start and import leaffab
+        w0 = time.perf_counter()
+        engine.run(batch, lambda r: None)
+        wall = time.perf_counter() - w0
+        engine.close()  # the workers exit and are reaped: their CPU time is counted now
+        t1 = os.times()
+        cpu = (time.process_time() - c0) + (t1.children_user - t0.children_user) + (t1.children_system - t0.children_system)
+        return wall, cpu
+
+    rates, cpus = {}, {}
     for workers in (1, 2):
-        with Engine(workers=workers) as engine:
-            engine.run(tasks[:workers], lambda r: None)  # the workers start and import leaffab
-            w0 = time.perf_counter()
-            engine.run(tasks[2:], lambda r: None)
-            wall = time.perf_counter() - w0
+        wall, cpu = lifetime(workers, tasks[2:])
+        _, start = lifetime(workers, [])  # the same engine with the warm-up only: its start and two designs
         rates[workers] = rows / wall
+        cpus[workers] = (cpu - start) / rows
         print(f"{workers} worker{'s' if workers > 1 else ''}: {rows} designs in {wall:.1f} s wall = "
-              f"{rates[workers]:.2f} designs/s (load average {os.getloadavg()[0]:.1f})")
-    print(f"2 workers / 1 worker throughput: {rates[2] / rates[1]:.2f}x  [target >= 1.7x on two idle cores]")
+              f"{rates[workers]:.2f} designs/s, {cpus[workers]:.2f} s CPU per design (this process and the "
+              f"workers, their start excluded; load average {os.getloadavg()[0]:.1f})")
+    print(f"2 workers / 1 worker throughput: {rates[2] / rates[1]:.2f}x measured (wall, as the machine is); "
+          f"{2 * cpus[1] / cpus[2]:.2f}x on two idle cores (2 x the CPU-per-design ratio)  [target >= 1.7x]")
 
 
 def design_for() -> None:
