@@ -67,7 +67,6 @@ def _checked(name: str, value, option: str):
 
 
 def run(args) -> int:
-    import math
     from pathlib import Path
     from types import SimpleNamespace
 
@@ -254,7 +253,7 @@ def _summary(doc: dict, outdir: str) -> str:
     head = (f"design-for: a {q['mass_g']:g} g object of radius {q['radius_mm']:g} mm from {doc['drop_height_m'] * 1000:g} mm "
             f"on a {doc['bed_mm'][0]:g} x {doc['bed_mm'][1]:g} mm bed: {doc['evaluated']} designs evaluated "
             f"({doc['banded']} banded)")
-    lines = [head, f"  contact properties of the object: the stack's [ball] ("
+    lines = [head, "  contact properties of the object: the stack's [ball] ("
              + ", ".join(f"{k} = {v:g}" for k, v in q["contact"].items()) + ")"]
     if not doc["designs"]:
         c = doc["closest"]
