@@ -4,24 +4,33 @@ from __future__ import annotations
 
 from leaffab.commands import common
 
-HELP = "predict the drop height at which the ball triggers the grasp (docs/model.md §6)"
+HELP = "predict the drop heights that catch the ball: triggers from h_trigger, holds up to h_escape (docs/model.md §6, §9)"
 
 
 def register(sub) -> None:
-    p = sub.add_parser("predict", help=HELP, description=HELP + ". h* = dE_g / (m g); the interval "
-                       "propagates the calibration's standard errors (95 %%).")
+    p = sub.add_parser("predict", help=HELP, description=HELP + ". h* = dE_g / (m g) is the quasi-static bound; "
+                       "its interval propagates the calibration's standard errors (95 %%); h_trigger and h_escape "
+                       "come from the drop model (leaffab window).")
     common.add_design_argument(p)
     common.add_calibration_arguments(p)
     common.add_ball_mass_argument(p)
+    p.add_argument("--band", action="store_true", help="add the bands of both ends (leaffab window --band; ~10 s)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(run=run)
+
+
+def answer(pred, doc) -> str:
+    """The first line: the drop heights to use (the drop model), and whether the calibration is synthetic."""
+    from leaffab.dynamics.answer import sentence
+
+    return f"{pred.design_name}: a {pred.ball_mass_g:g} g ball {sentence(doc)}"
 
 
 def summary(pred) -> str:
     lo, hi = pred.threshold_height_interval_m
     cal = pred.calibration
     lines = [
-        f"{pred.design_name}: a {pred.ball_mass_g:g} g ball triggers the grasp from h* = {pred.threshold_height_m * 1000:.1f} mm",
+        f"  quasi-static h*   {pred.threshold_height_m * 1000:.1f} mm (the energy barrier alone: a lower bound)",
         f"  95 % interval     {lo * 1000:.1f} .. {hi * 1000:.1f} mm"
         + ("" if cal is not None else " (no calibration: the design's own values, no uncertainty)"),
         f"  dE_g (trigger)    {pred.delta_E_g_J * 1000:.3f} mJ",
@@ -39,12 +48,16 @@ def summary(pred) -> str:
 
 
 def run(args) -> int:
+    from leaffab.dynamics.answer import answer_keys, inputs_from_args, window_document
     from leaffab.prediction.threshold import predict
 
     design = common.load(args)
-    pred = predict(design, common.calibration(args, design), ball_mass_g=args.ball_mass)
+    inputs = inputs_from_args(args, design)
+    pred = predict(design, inputs.calibration, ball_mass_g=args.ball_mass)
+    doc = window_document(design, inputs, band=args.band, progress=common.progress)
     if args.json:
-        common.print_json(pred.to_json_dict())
+        common.print_json({**pred.to_json_dict(), **answer_keys(doc)})
     else:
+        print(answer(pred, doc))
         print(summary(pred))
     return 0
