@@ -23,13 +23,12 @@ from types import SimpleNamespace
 
 def _inputs():
     from leaffab.design import load_design
-    from leaffab.dynamics.inputs import calibration_and_loss
+    from leaffab.dynamics.answer import inputs_from_args
     from leaffab.resources import template_path
-    from leaffab.sweep.evaluate import Inputs
+    from leaffab.sweep.evaluate import from_drop_inputs
 
     design = load_design(template_path("paper-prototype"))
-    cal, eta, src = calibration_and_loss(SimpleNamespace(calibration=None, no_calibration=False), design)
-    return design, Inputs(calibration=cal, loss_factor=eta, loss_source=src)
+    return design, from_drop_inputs(inputs_from_args(SimpleNamespace(calibration=None, no_calibration=False), design))
 
 
 def per_design() -> None:

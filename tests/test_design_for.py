@@ -95,16 +95,17 @@ def brute_force_best():
     from types import SimpleNamespace
 
     from leaffab.design import load_design
-    from leaffab.dynamics.inputs import calibration_and_loss
+    from leaffab.dynamics.answer import inputs_from_args
     from leaffab.sweep.evaluate import Inputs, evaluate_design
 
     proto = load_design(template_path("paper-prototype"))
-    cal, eta, src = calibration_and_loss(SimpleNamespace(calibration=None, no_calibration=False), proto)
+    drop = inputs_from_args(SimpleNamespace(calibration=None, no_calibration=False), proto)
     h = HEIGHT_MM / 1000
     best = None
     for n, gap in itertools.product(N_CELLS, GAPS):
         d = replace(proto, pattern=replace(proto.pattern, n_cell=n), pet=replace(proto.pet, gap_mm=gap))
-        e = evaluate_design(d, Inputs(cal, eta, src, band=True))
+        e = evaluate_design(d, Inputs(drop.calibration, drop.loss_factor, drop.loss_source, band=True,
+                                      loss_range=tuple(drop.loss_range), synthetic=drop.synthetic))
         assert e.cuts and e.h_trigger_m is not None
         top = e.h_escape_m if e.h_escape_m is not None else e.escape_limit_m
         bt = e.h_trigger_band_hi_m - e.h_trigger_m  # the band's half facing a height inside the window

@@ -114,10 +114,13 @@ def run(args) -> int:
     fix = S.parse_fix(args.fix)
     S.parse_ranges(args.range, fixed=fix)  # bad ranges fail before the calibration runs
 
-    from leaffab.dynamics.inputs import calibration_and_loss
+    from leaffab.dynamics.answer import inputs_from_args
     from leaffab.prediction.design_pet import design_pet_values
+    from leaffab.sweep.evaluate import from_drop_inputs
 
-    cal, eta, src = calibration_and_loss(SimpleNamespace(calibration=None, no_calibration=False), base)
+    # As `leaffab drop` resolves the written files: the stack's own [calibration], if it has one.
+    drop_inputs = inputs_from_args(SimpleNamespace(calibration=None, no_calibration=False), base)
+    cal, eta, src = drop_inputs.calibration, drop_inputs.loss_factor, drop_inputs.loss_source
     if cal is not None:
         pet_values = (cal.kappa_per_width, cal.rest_angle_deg)
     else:
@@ -134,7 +137,6 @@ def run(args) -> int:
 
     from leaffab.designfor.search import DEFAULT_MAX_EVALUATIONS, DEFAULT_SAMPLES, Evaluator, Settings, search
     from leaffab.sweep.engine import Engine
-    from leaffab.sweep.evaluate import Inputs
 
     settings = Settings(samples=args.samples or DEFAULT_SAMPLES, seed=args.seed,
                         max_evaluations=args.max_evaluations or DEFAULT_MAX_EVALUATIONS, top=args.top)
@@ -148,14 +150,17 @@ def run(args) -> int:
     workers = args.workers if args.workers is not None else _cpus()
     with Engine(workers=workers, scheduler=args.scheduler) as engine:
         evaluator = Evaluator(space=space, base_data=base_data, base_source=str(base_path),
-                              inputs=Inputs(calibration=cal, loss_factor=eta, loss_source=src), engine=engine,
+                              inputs=from_drop_inputs(drop_inputs), engine=engine,
                               drop_height_m=h, progress=common.progress)
         result = search(evaluator, settings, start_values=start)
 
     from leaffab.designfor.output import Query
 
-    contact = {"restitution": base.ball.restitution}
-    query = Query(mass, radius, h, bed, stack_name, contact, eta, src, None if cal is None else cal.to_json_dict())
+    b = base.ball
+    contact = {"modulus_MPa": b.modulus_MPa, "poisson_ratio": b.poisson_ratio, "restitution": b.restitution,
+               "restitution_speed_m_s": b.restitution_speed_m_s}
+    query = Query(mass, radius, h, bed, stack_name, contact, eta, src, None if cal is None else cal.to_json_dict(),
+                  drop_inputs.synthetic)
     doc, files = _outputs(result, query, space, settings, base_data, str(base_path), Path(args.output))
     from leaffab import atomic
 
@@ -179,7 +184,7 @@ def _outputs(result, query, space, settings, base_data, base_source, outdir):
     from leaffab.pattern.plot import crease_pattern_figure
     from leaffab.plots.output import figure_bytes
     from leaffab.sweep import store
-    from leaffab.sweep.evaluate import BAND_SOURCE, RESULT_COLUMNS
+    from leaffab.sweep.evaluate import RESULT_COLUMNS, band_source
     from leaffab.sweep.keys import with_values
 
     feasible = [c for c in result.ranked if c.verdict.fails is None][:settings.top]
@@ -225,7 +230,8 @@ def _outputs(result, query, space, settings, base_data, base_source, outdir):
         "stack": query.stack,
         "margin_definition": "min((h - h_trigger) / b_trigger, (h_escape - h) / b_escape); b: the half of each end's band "
                              "that faces the drop height (above h_trigger, below h_escape)",
-        "band": BAND_SOURCE,
+        "band": band_source(),
+        "calibration_synthetic": query.synthetic,
         "loss_factor": query.loss_factor,
         "loss_factor_source": query.loss_source,
         "calibration": query.calibration,

@@ -71,15 +71,14 @@ def run(args) -> int:
         raise LeaffabError("--scheduler: the address is empty; give tcp://HOST:PORT")
 
     from leaffab.design import load_design
-    from leaffab.dynamics.inputs import calibration_and_loss
-    from leaffab.sweep.evaluate import Inputs
+    from leaffab.dynamics.answer import inputs_from_args
+    from leaffab.sweep.evaluate import from_drop_inputs
     from leaffab.sweep.run import DEFAULT_BATCH, run_sweep
     from leaffab.sweep.spec import read_spec
 
     spec = read_spec(source)
     base = load_design(spec.base_path)
-    cal, eta, src = calibration_and_loss(args, base)
-    inputs = Inputs(calibration=cal, loss_factor=eta, loss_source=src, band=args.band)
+    inputs = from_drop_inputs(inputs_from_args(args, base), band=args.band)
     workers = args.workers if args.workers is not None else _cpus()
     protect = (source, *common.inputs(args, base))
     where = args.scheduler or (f"{workers} local worker{'s' if workers > 1 else ''}")

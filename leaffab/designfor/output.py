@@ -27,6 +27,7 @@ class Query:
     loss_factor: float | None
     loss_source: str | None
     calibration: dict | None
+    synthetic: bool = False
 
 
 def _mm(v) -> str:
@@ -232,6 +233,9 @@ def html_page(doc: dict, *, pattern_svgs: dict[str, bytes]) -> str:
         f"values: {H.esc(', '.join(f'{k} = {v:g}' for k, v in q['contact'].items()))}. Crease loss factor "
         f"{format(doc['loss_factor'], '.3g') if doc['loss_factor'] is not None else 'the default'} "
         f"({H.esc(doc['loss_factor_source'] or 'the model default')}).</p>")
+    if doc.get("calibration_synthetic"):
+        margin += ("<p><strong>The calibration comes from SYNTHETIC data</strong> (the bundled example): its numbers "
+                   "stand in for a real test of your PET, and so do these windows.</p>")
     sections.append(H.Section("margin", "Requirements and margin", margin))
     s = doc["search"]
     search_rows = [[v["key"], v["values"], v["source"]] for v in s["variables"]]

@@ -26,7 +26,7 @@ import os
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-EVALUATION_VERSION = "1"
+EVALUATION_VERSION = "2"
 """Part of every row's identity: a results file written by an evaluation of another version is not
 reused by a resumed run."""
 
@@ -34,17 +34,36 @@ reused by a resumed run."""
 @dataclass(frozen=True)
 class Inputs:
     """What an evaluation depends on besides the design: the calibration values applied to the PET
-    creases (None: the design's own crease values), the crease loss factor and where it comes from,
-    and whether to compute the bands of the window's ends."""
+    creases (None: the design's own crease values), the crease loss factor, where it comes from and
+    its range for the band, whether the calibration is synthetic, and whether to compute the bands
+    of the window's ends. Resolved once per run as ``window`` resolves them
+    (:func:`leaffab.dynamics.answer.inputs_from_args`, :func:`from_drop_inputs`)."""
 
     calibration: Any = None
     loss_factor: float | None = None
     loss_source: str | None = None
     band: bool = False
+    loss_range: tuple[float, float] | None = None
+    synthetic: bool = False
 
     def identity(self) -> dict:
         cal = None if self.calibration is None else self.calibration.to_json_dict()
-        return {"calibration": cal, "loss_factor": self.loss_factor, "band": self.band}
+        return {"calibration": cal, "loss_factor": self.loss_factor, "band": self.band,
+                "loss_range": None if self.loss_range is None else list(self.loss_range), "synthetic": self.synthetic}
+
+    def drop_inputs(self):
+        """The drop model's inputs (:class:`leaffab.dynamics.answer.DropInputs`)."""
+        from leaffab.dynamics import defaults as D
+        from leaffab.dynamics.answer import DropInputs
+
+        loss_range = self.loss_range or (D.LOSS_FACTOR_GUESS.low, D.LOSS_FACTOR_GUESS.high)
+        return DropInputs(self.calibration, self.loss_factor, self.loss_source, tuple(loss_range), self.synthetic)
+
+
+def from_drop_inputs(d, *, band: bool = False) -> Inputs:
+    """:class:`Inputs` from a resolved :class:`leaffab.dynamics.answer.DropInputs`."""
+    return Inputs(calibration=d.calibration, loss_factor=d.loss_factor, loss_source=d.loss_source, band=band,
+                  loss_range=tuple(d.loss_range), synthetic=d.synthetic)
 
 
 @dataclass(frozen=True)
@@ -126,7 +145,7 @@ def _finite(v) -> float | None:
 def evaluate_design(design, inputs: Inputs) -> Evaluation:
     """Evaluate ``design`` (see the module docstring). A refusal of the design by the cut check or
     the model is recorded in the row, never raised."""
-    from leaffab.dynamics.model import drop_model
+    from leaffab.dynamics.answer import build_model
     from leaffab.errors import LeaffabError
     from leaffab.fabrication.design_space import reason_of, try_cut
     from leaffab.prediction.threshold import NotBistableError, predict
@@ -149,9 +168,9 @@ def evaluate_design(design, inputs: Inputs) -> Evaluation:
         return _empty(**row, note=str(exc))
     row.update(bistable=True, h_star_m=pred.threshold_height_m, delta_E_g_J=pred.delta_E_g_J,
                delta_E_r_J=pred.delta_E_r_J, xi=pred.xi)
+    cache: dict = {}
     try:
-        model = drop_model(design, inputs.calibration, loss_factor=inputs.loss_factor,
-                           loss_source=inputs.loss_source)
+        model = build_model(design, inputs.drop_inputs(), cache=cache)
         window = _window(model)
     except LeaffabError as exc:
         return _empty(**row, note=str(exc))
@@ -162,7 +181,9 @@ def evaluate_design(design, inputs: Inputs) -> Evaluation:
     elif window.h_escape_m is None:
         notes.append(f"no drop up to {window.escape_limit_m:g} m escapes (the search limit)")
     if inputs.band and window.h_trigger_m is not None:
-        (row["h_trigger_band_lo_m"], row["h_trigger_band_hi_m"]), escape_band = _band(design, inputs, model, window)
+        trigger_band, escape_band = _band(design, inputs, model, window, cache)
+        if trigger_band is not None:
+            row["h_trigger_band_lo_m"], row["h_trigger_band_hi_m"] = trigger_band
         if escape_band is not None:
             row["h_escape_band_lo_m"], row["h_escape_band_hi_m"] = escape_band
     return _empty(**row, note="; ".join(notes))
@@ -174,36 +195,40 @@ def _window(model):
     return capture_window(model)
 
 
-BAND_SOURCE = ("one-at-a-time sensitivity of both ends (restitution +0.2, loss factor x2, all densities +20 %, "
-               "the calibration's stiffness and rest angle +1 stderr), combined as a root sum of squares")
-"""What the band of each end covers (docs/model.md §11)."""
+def band_source() -> str:
+    """What the band of each end covers (docs/model.md §9, §11): the drop model's own band."""
+    from leaffab.dynamics.answer import BAND_COVERS
+
+    return BAND_COVERS
 
 
-def _band(design, inputs: Inputs, model, window):
-    """The band of each end: ``end -+ sqrt(sum of the squared shifts)`` over the window's
-    one-at-a-time input changes (leaffab.dynamics.window.sensitivity); the escape band is None when
-    the design has no h_escape."""
+def _band(design, inputs: Inputs, model, window, cache):
+    """The band of each end as ``window --band`` computes it (leaffab.dynamics.window.sensitivity
+    and paired_band: each uncertain input at its range ends, one at a time, root-sum-square of the
+    shifts below and above); an end without a value, or a band end the search did not find (an
+    escape band with no top), is None, the other end kept."""
     from dataclasses import replace
 
-    from leaffab.dynamics.model import drop_model
-    from leaffab.dynamics.window import sensitivity
+    from leaffab.dynamics.answer import build_model
+    from leaffab.dynamics.window import paired_band, sensitivity
+
+    drop = inputs.drop_inputs()
 
     def build(**kw):
-        if set(kw) <= {"restitution", "loss_factor"}:
-            return replace(model, **kw)
-        return drop_model(design, kw.pop("calibration", inputs.calibration), loss_factor=model.loss_factor,
-                          loss_source=model.loss_source, restitution=model.restitution, **kw)
+        cal = kw.pop("calibration", drop.calibration)
+        return build_model(design, replace(drop, calibration=cal), cache=cache, **kw)
 
-    rows = sensitivity(build, model, window, inputs.calibration)
+    rows = sensitivity(build, model, window, drop.calibration, loss_range=drop.loss_range, design=design)
 
-    def rss(base, name):
-        shifts = [getattr(r, name) - base for r in rows if getattr(r, name) is not None]
-        half = math.sqrt(sum(s * s for s in shifts))
-        return base - half, base + half
+    def pair(base, key):
+        if base is None:
+            return None
+        got = paired_band(base, rows, key)
+        if got is None:
+            return None
+        return tuple(None if v is None or not math.isfinite(v) else float(v) for v in got)
 
-    trigger = rss(window.h_trigger_m, "h_trigger_m")
-    escape = None if window.h_escape_m is None else rss(window.h_escape_m, "h_escape_m")
-    return trigger, escape
+    return pair(window.h_trigger_m, "h_trigger_m"), pair(window.h_escape_m, "h_escape_m")
 
 
 # -- tasks: what a worker gets and gives back ------------------------------------------------------
