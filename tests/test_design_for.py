@@ -19,11 +19,16 @@ CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 PROTOTYPE_FIXED = ["--fix", "pattern.L1_mm=70", "--fix", "pattern.L2_mm=30", "--fix", "pattern.outer_length_mm=70",
                    "--fix", 'pet.creases=["boundary"]', "--fix", "pet.cut_length_mm=1.0"]
 OBJECT = ["--object-mass", "22.3", "--object-radius", "35"]
-N_CELLS = (4, 5)
-GAPS = (4.0, 13.0, 22.0)  # 4, 1 and 0 cuts on the prototype's 22.46 mm covered length
-HEIGHT_MM = 700.0
-SMALL = [*OBJECT, "--drop-height", str(HEIGHT_MM), *PROTOTYPE_FIXED, "--range", "pattern.n_cell=4:5",
-         "--range", "pet.gap_mm=4:22:9", "--samples", "2", "--top", "2", "--workers", "1"]
+# The small space: the prototype's lengths with eight cells (whose window has both ends in the drop
+# model), cut length x gap; every point keeps at least one cut, so no two points are the same leaf.
+N_CELL = 8
+CUTS = (0.5, 1.5)
+GAPS = (4.0, 8.0, 12.0)
+HEIGHT_MM = 780.0
+SMALL = [*OBJECT, "--drop-height", str(HEIGHT_MM), "--fix", "pattern.L1_mm=70", "--fix", "pattern.L2_mm=30",
+         "--fix", "pattern.outer_length_mm=70", "--fix", 'pet.creases=["boundary"]', "--fix", f"pattern.n_cell={N_CELL}",
+         "--range", "pet.cut_length_mm=0.5:1.5:1", "--range", "pet.gap_mm=4:12:4", "--samples", "2", "--top", "2",
+         "--workers", "1"]
 
 
 @pytest.mark.parametrize("args, needle", [
@@ -81,7 +86,7 @@ def test_margin_is_in_units_of_each_ends_band():
 
 @pytest.fixture(scope="module")
 def small(tmp_path_factory):
-    """design-for on a small search space: n in {4, 5} x gap in {4, 10, 16, 22} mm, the rest fixed."""
+    """design-for on a small search space: cut length in {0.5, 1.5} x gap in {4, 8, 12} mm, the rest fixed."""
     from leaffab.cli import main
 
     d = tmp_path_factory.mktemp("design-for")
@@ -102,8 +107,8 @@ def brute_force_best():
     drop = inputs_from_args(SimpleNamespace(calibration=None, no_calibration=False), proto)
     h = HEIGHT_MM / 1000
     best = None
-    for n, gap in itertools.product(N_CELLS, GAPS):
-        d = replace(proto, pattern=replace(proto.pattern, n_cell=n), pet=replace(proto.pet, gap_mm=gap))
+    for cut, gap in itertools.product(CUTS, GAPS):
+        d = replace(proto, pattern=replace(proto.pattern, n_cell=N_CELL), pet=replace(proto.pet, cut_length_mm=cut, gap_mm=gap))
         e = evaluate_design(d, Inputs(drop.calibration, drop.loss_factor, drop.loss_source, band=True,
                                       loss_range=tuple(drop.loss_range), synthetic=drop.synthetic))
         assert e.cuts and e.h_trigger_m is not None
@@ -112,19 +117,19 @@ def brute_force_best():
         be = e.h_escape_m - e.h_escape_band_lo_m if e.h_escape_m is not None else bt / e.h_trigger_m * top
         margin = min((h - e.h_trigger_m) / bt, (top - h) / be)
         if best is None or margin > best[0]:
-            best = (margin, n, gap, e)
+            best = (margin, cut, gap, e)
     return best
 
 
 def test_the_best_design_is_the_brute_force_grids_best(small):
     doc = json.loads((small / "design-for.json").read_text())
-    margin, n, gap, e = brute_force_best()
+    margin, cut, gap, e = brute_force_best()
     best = doc["designs"][0]
     assert best["margin"] == pytest.approx(margin, rel=1e-9)
-    assert best["values"]["pattern.n_cell"] == n and best["values"]["pet.gap_mm"] == gap
+    assert best["values"]["pet.cut_length_mm"] == cut and best["values"]["pet.gap_mm"] == gap
     assert best["h_trigger_m"] == e.h_trigger_m and best["h_escape_m"] == e.h_escape_m
     # The search did not try designs outside the space (2 samples, then the refinement's neighbours).
-    assert doc["evaluated"] <= len(N_CELLS) * len(GAPS)
+    assert doc["evaluated"] <= len(CUTS) * len(GAPS)
 
 
 def test_json_lists_the_designs_best_first_with_the_contract_keys(small):
@@ -163,7 +168,7 @@ def test_the_written_design_is_a_commented_file_that_build_takes(small, tmp_path
     data = tomllib.loads(text)
     assert data["ball"]["mass_g"] == 22.3 and data["ball"]["radius_mm"] == 35.0
     design = load_design(path)
-    assert design.pattern.n_cell == best["values"]["pattern.n_cell"] and design.pet.gap_mm == best["values"]["pet.gap_mm"]
+    assert design.pattern.n_cell == N_CELL and design.pet.gap_mm == best["values"]["pet.gap_mm"]
     code, out, err = run_cli("build", path, "-o", tmp_path / "build")
     assert code == 0, err
     assert (tmp_path / "build" / "report.html").is_file()
