@@ -140,7 +140,8 @@ def test_json_lists_the_designs_best_first_with_the_contract_keys(small):
     for d in doc["designs"]:
         assert {"file", "values", "h_trigger_m", "h_escape_m", "margin"} <= d.keys()
         assert (small / d["file"]).is_file()
-        assert d["h_trigger_m"] < HEIGHT_MM / 1000 < d["h_escape_m"]
+        top = d["h_escape_m"] if d["h_escape_m"] is not None else d["escape_search_limit_m"]  # held up to the limit
+        assert d["h_trigger_m"] < HEIGHT_MM / 1000 < top
     assert doc["designs"][1]["why_lost"].startswith("its nearer end is h_")
     assert doc["object"]["contact_source"] == "the stack's [ball] values"
 
