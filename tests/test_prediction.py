@@ -7,11 +7,12 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from leaffab.design import design_from_dict, load_design
-from leaffab.energy.springs import crease_angles, springs_for
+from leaffab.asbuilt import solve
+from leaffab.energy.springs import crease_angles
 from leaffab.errors import LeaffabError
 from leaffab.kinematics.uniform import branch_limits, rho_boundary, rho_main
 from leaffab.prediction.calibrated import CalibrationValues, apply_calibration
@@ -32,28 +33,51 @@ def boundary_only(n, L1, L2, kpw, rest, gap, cut=1.0, clearance=0.5, mass=22.3):
     })
 
 
+def cut_count(length_mm, cut, gap):
+    """m = floor(l / (c + g)), with the rule's own 1e-12 guard (docs/model.md §6): a covered length
+    that is a whole number of pitches up to rounding (14.0 mm at a 2 mm pitch, computed as
+    13.999999999999998) has that many cuts."""
+    return np.floor(np.asarray(length_mm) / (cut + gap) + 1e-12)
+
+
 def mean_w_eff(design, L2, n, cut, gap, clearance):
     """w_eff = l - m c with m = floor(l / (c + g)) recomputed from the strip's covered length l
     (the laminate's; checked by hand for the prototype in tests/_hand.py), which is never above
     the old bound L2 - clearance / sin(alpha)."""
-    lengths = np.array([p.covered_length_mm for p in springs_for(design).perforations.values()])
+    lengths = np.array([p.covered_length_mm for p in solve(design).springs.perforations.values()])
     assert len(lengths) == n and lengths.max() <= L2 - clearance / math.sin(math.pi / n) + 1e-9
-    return float(np.mean(lengths - np.floor(lengths / (cut + gap)) * cut))
+    return float(np.mean(lengths - cut_count(lengths, cut, gap) * cut))
 
 
 @settings(max_examples=40, deadline=None)
 @given(n=st.integers(3, 12), L2=st.floats(15, 80), kpw=st.floats(0.05, 5), rest=st.floats(10, 150),
        gap=st.floats(1, 20), mass=st.floats(1, 200))
+# Found on main: `leaffab cut` refuses this design (the PET of the 15 mm boundary crease has no
+# bond on both sides), and its upper-bound covered length, 14 mm, is exactly 7 pitches
+@example(n=6, L2=15.0, kpw=0.76, rest=97.0, gap=1.0, mass=22.3)
 def test_boundary_only_threshold_is_the_closed_form(n, L2, kpw, rest, gap, mass):
+    """h* = n/2 k_B rest^2 / (m g) with k_B = kpw * mean w_eff (docs/model.md §6), w_eff from the
+    covered length the as-built model states: the laminate's when the design cuts; the upper bound
+    L2 - clearance / sin(alpha), computed here by hand, when `leaffab cut` refuses it, which the
+    prediction then says (docs/model.md §8)."""
     d = boundary_only(n, 60.0, L2, kpw, rest, gap, mass=mass)
-    k_B = kpw * mean_w_eff(d, L2, n, 1.0, gap, 0.5)
+    pred = predict(d)
+    if solve(d).cuttable:
+        assert pred.notes == () and pred.as_built["cuttable"] is True
+        w_eff = mean_w_eff(d, L2, n, 1.0, gap, 0.5)
+    else:
+        assert pred.as_built["cuttable"] is False
+        assert len(pred.notes) == 1 and pred.notes[0].startswith("leaffab cut refuses this design")
+        bound = L2 - 0.5 / math.sin(math.pi / n)
+        w_eff = float(bound - cut_count(bound, 1.0, gap) * 1.0)
+    k_B = kpw * w_eff
     expected = n / 2 * k_B * math.radians(rest) ** 2 / 1000 / (mass / 1000 * G_M_PER_S2)
-    assert predict(d).threshold_height_m == pytest.approx(expected, rel=1e-6)
+    assert pred.threshold_height_m == pytest.approx(expected, rel=1e-6)
 
 
 def brute_force_delta_E_g(design, samples=400_001):
     """dE_g by dense sampling of E along the uniform path, independent of the landscape module."""
-    s = springs_for(design)
+    s = solve(design).springs
     n, alpha = design.pattern.n_cell, design.pattern.alpha_rad
     lo, hi = branch_limits(alpha)
     psi = np.linspace(lo, hi, samples)
@@ -100,7 +124,29 @@ def test_calibration_sets_pet_creases_with_their_mountain_valley_sign():
     sub_pet = design_from_dict({"pattern": {"n_cell": 5, "L1_mm": 70.0, "L2_mm": 30.0},
                                 "pet": {"creases": ["sub", "main_outer"]}})
     used = apply_calibration(sub_pet, cal)
-    assert used.sub.rest_angle_deg == 60.0 and used.main.rest_angle_deg == 60.0  # outer main rests at -60
+    assert used.sub.rest_angle_deg == 60.0
+    assert used.creases["main_outer"].rest_angle_deg == -60.0  # the outer main crease is a mountain
+    assert used.main == sub_pet.main  # the PET-less inner main crease keeps the design's spring
+
+
+def test_calibration_on_the_outer_main_crease_leaves_the_inner_main_crease_as_designed():
+    # PET on main_outer only: the calibrated spring goes on the outer main creases, and the inner
+    # ones (nylon, no PET) keep [creases.main]; before, the whole section was replaced, so the inner
+    # main creases got k = kappa_per_width * L1 and the PET's rest angle.
+    d = design_from_dict({"pattern": {"n_cell": 5, "L1_mm": 70.0, "L2_mm": 30.0},
+                          "creases": {"main": {"kappa": 0.0, "rest_angle_deg": 10.0}},
+                          "pet": {"creases": ["main_outer"]}})
+    cal = CalibrationValues(0.76, 0.0, 71.8, 0.0, "test")
+    ab = solve(d)
+    s = ab.springs_of(apply_calibration(d, cal))
+    inner, outer = s.mask("main_inner"), s.mask("main_outer")
+    assert inner.sum() == 5 and outer.sum() == 5
+    assert s.k_Nmm_per_rad[inner] == pytest.approx([0.0] * 5, abs=0)  # not 0.76 * 70 = 53.2
+    assert s.rest_rad[inner] == pytest.approx([math.radians(10.0)] * 5)
+    # the outer main creases: k = kappa_per_width * w_eff of their own strip, resting at -71.8 deg
+    w = [ab.springs.perforations[i].w_eff_mm for i in np.flatnonzero(outer)]
+    assert s.k_Nmm_per_rad[outer] == pytest.approx([0.76 * x for x in w])
+    assert s.rest_rad[outer] == pytest.approx([math.radians(-71.8)] * 5)
 
 
 def test_interval_propagates_the_standard_errors_like_the_closed_form():
@@ -140,7 +186,22 @@ def test_tune_returns_the_reachable_gap_nearest_the_target_by_exhaustive_scan():
     result = tune(d, target)
     from leaffab.design.loader import with_pet_gap
 
-    scan = [(abs(predict(with_pet_gap(d, g)).threshold_height_m - target), g) for g in np.arange(1.0, 35.0, 0.05)]
+    # The scan over gaps 1 to 35 mm in 0.05 mm steps, predicted only where the cut count changes:
+    # h* is a function of the cuts alone (the prototype's covered lengths do not depend on its PET
+    # stiffness, docs/model.md §6), so one gap per cut count stands for all of them.
+    covered = [p.covered_length_mm for p in solve(d).springs.perforations.values()]
+    groups: dict = {}
+    for g in np.arange(1.0, 35.0, 0.05):
+        groups.setdefault(tuple(int(math.floor(w / (d.pet.cut_length_mm + g) + 1e-12)) for w in covered), []).append(g)
+    assert len(groups) >= 5
+    scan = []
+    for cuts, gaps in groups.items():
+        ab = solve(with_pet_gap(d, gaps[0]))
+        assert tuple(p.n_cuts for p in ab.springs.perforations.values()) == cuts  # the rule as cut
+        scan.append((abs(predict(with_pet_gap(d, gaps[0]), as_built=ab).threshold_height_m - target), gaps[0]))
+    last = max(groups.values(), key=len)  # and the same threshold at the other end of the widest one
+    assert predict(with_pet_gap(d, last[-1])).threshold_height_m == pytest.approx(
+        predict(with_pet_gap(d, last[0])).threshold_height_m, rel=1e-12)
     best_err = min(scan)[0]
     assert abs(result.best.threshold_height_m - target) == pytest.approx(best_err, abs=1e-12)
     assert predict(with_pet_gap(d, result.best.gap_mm)).threshold_height_m == pytest.approx(
