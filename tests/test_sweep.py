@@ -143,11 +143,11 @@ def test_rows_have_the_contract_columns_and_the_swept_values(serial_table):
 
 def test_h_star_of_each_row_is_the_closed_form_of_boundary_only_pet(serial_table, base):
     """Boundary-only PET: both minima at E = 0, so dE_g = n/2 k_B rest^2 (docs/model.md §6), with
-    k_B = kappa_per_width w_eff; h* = dE_g / (m g). The row came from the landscape's numerical search."""
+    k_B = kappa_per_width w_eff (w_eff of the laminate as cut); h* = dE_g / (m g). The row came from the landscape's numerical search."""
     from dataclasses import replace
 
+    from leaffab.asbuilt import solve
     from leaffab.design import load_design
-    from leaffab.energy.springs import springs_for
     from leaffab.prediction.calibrated import apply_calibration, design_calibration, from_cal_json
 
     design = load_design(base)
@@ -155,7 +155,8 @@ def test_h_star_of_each_row_is_the_closed_form_of_boundary_only_pet(serial_table
     for r in rows_of(serial_table):
         d = replace(design, pattern=replace(design.pattern, n_cell=r["pattern.n_cell"]),
                     pet=replace(design.pet, gap_mm=r["pet.gap_mm"]))
-        springs = springs_for(apply_calibration(d, cal))
+        # k_B on the laminate as cut (docs/model.md §8): the covered length of the design's own cut
+        springs = solve(d).springs_of(apply_calibration(d, cal))
         w_eff = springs.w_eff_mm[springs.mask("boundary")][0]
         k = cal.kappa_per_width * w_eff
         dEg = r["pattern.n_cell"] / 2 * k * math.radians(cal.rest_angle_deg) ** 2 / 1000.0
@@ -287,6 +288,90 @@ def test_a_killed_sweep_resumes_without_recomputing_finished_rows(tmp_path, base
                             "--json"], env=env, capture_output=True, text=True, timeout=300)
     assert again.returncode == 0 and json.loads(again.stdout)["computed"] == 0
     assert len(_evaluations(log)) == 3 and out.read_bytes() == before
+
+
+def _children(pid: int) -> list[int]:
+    """The live child processes of ``pid`` (from /proc: the pool's workers)."""
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid and fields[0] != "Z":
+            out.append(int(stat.parent.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_ctrl_c_with_a_process_pool_stops_at_once_and_keeps_the_finished_rows(tmp_path, base):
+    """Row 2 is held mid-evaluation in its worker (a pause that is never released stands in for a
+    long banded evaluation); SIGINT to the command must end it without waiting for that worker,
+    end the workers, keep rows 0 and 1, and a rerun evaluates only row 2."""
+    spec = write_spec(tmp_path, base, THREE)
+    out = tmp_path / "r.parquet"
+    log = tmp_path / "evaluations.log"
+    pause = tmp_path / "pause"
+    pause.mkdir()
+    env = {**os.environ, "LEAFFAB_TEST_EVALUATIONS": str(log), "LEAFFAB_TEST_PAUSE": "sweep-evaluate-2",
+           "LEAFFAB_TEST_PAUSE_DIR": str(pause)}
+    proc = subprocess.Popen([sys.executable, "-m", "leaffab.cli", "sweep", str(spec), "-o", str(out), "--workers", "2",
+                             "--batch", "1"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    parts_dir = tmp_path / "r.parquet.parts"
+    workers: list[int] = []
+    try:
+        deadline = time.monotonic() + 300
+        while not ((pause / "sweep-evaluate-2").exists() and len(list(parts_dir.glob("part-*.json"))) == 2):
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, "rows 0 and 1 did not finish with row 2 held"
+            time.sleep(0.05)
+        workers += _children(proc.pid)
+        assert workers  # the pool's processes, one of them held in row 2
+        os.kill(proc.pid, signal.SIGINT)
+        start = time.monotonic()
+        _, err = proc.communicate(timeout=60)
+        stopped_s = time.monotonic() - start
+    finally:
+        if proc.poll() is None:  # the command did not stop: end it and its workers
+            proc.kill()
+            proc.wait()
+            for w in workers:
+                if _alive(w):
+                    os.kill(w, signal.SIGKILL)
+    try:
+        assert proc.returncode == 130, err
+        assert any(line.startswith("leaffab: interrupted (SIGINT)") for line in err.decode().splitlines()), err
+        # the held evaluation never ends by itself: an exit at all means the command did not wait
+        # for it; "promptly" is a generous bound for a loaded machine
+        assert stopped_s < 30
+        deadline = time.monotonic() + 10
+        while any(_alive(w) for w in workers) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not [w for w in workers if _alive(w)], "pool workers outlived the interrupted command"
+    finally:  # a failure here must not leave the held worker sleeping for ever
+        for w in workers:
+            if _alive(w):
+                os.kill(w, signal.SIGKILL)
+    assert not out.exists()
+    first = _evaluations(log)
+    assert len(first) == 3  # rows 0, 1 finished and row 2 started
+    kept = sorted(r["row_id"] for p in parts_dir.glob("part-*.json") for r in json.loads(p.read_text())["rows"])
+    assert len(kept) == 2
+
+    env = {**os.environ, "LEAFFAB_TEST_EVALUATIONS": str(log)}
+    done = subprocess.run([sys.executable, "-m", "leaffab.cli", "sweep", str(spec), "-o", str(out), "--workers", "1",
+                           "--json"], env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["computed"] == 1 and json.loads(done.stdout)["reused"] == 2
+    second = _evaluations(log)[3:]
+    assert len(second) == 1 and second[0] not in kept
+    assert sorted(r["row_id"] for r in rows_of(out)) == sorted(kept + second)
 
 
 def test_a_grown_grid_evaluates_only_the_new_rows(tmp_path, base, serial_table, monkeypatch, run_cli):

@@ -145,9 +145,9 @@ def run(args) -> int:
              "pattern.L2_mm": base.pattern.L2_mm, "pattern.outer_length_mm": base.pattern.outer_length_mm,
              "pet.creases": tuple(base.pet.creases), "pet.cut_length_mm": base.pet.cut_length_mm,
              "pet.gap_mm": base.pet.gap_mm} | {k: v for k, v in fix.items()}
-    from leaffab.commands.sweep import _cpus
+    from leaffab.sweep.engine import available_cpus
 
-    workers = args.workers if args.workers is not None else _cpus()
+    workers = args.workers if args.workers is not None else available_cpus()
     with Engine(workers=workers, scheduler=args.scheduler) as engine:
         evaluator = Evaluator(space=space, base_data=base_data, base_source=str(base_path),
                               inputs=from_drop_inputs(drop_inputs), engine=engine,

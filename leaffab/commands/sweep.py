@@ -32,15 +32,6 @@ def register(sub) -> None:
     p.set_defaults(run=run)
 
 
-def _cpus() -> int:
-    import os
-
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not Linux
-        return max(1, os.cpu_count() or 1)
-
-
 def run(args) -> int:
     from pathlib import Path
 
@@ -79,7 +70,7 @@ def run(args) -> int:
     spec = read_spec(source)
     base = load_design(spec.base_path)
     inputs = from_drop_inputs(inputs_from_args(args, base), band=args.band)
-    workers = args.workers if args.workers is not None else _cpus()
+    workers = args.workers if args.workers is not None else available_cpus()
     protect = (source, *common.inputs(args, base))
     where = args.scheduler or (f"{workers} local worker{'s' if workers > 1 else ''}")
     outcome = run_sweep(spec, inputs, output, workers=workers, scheduler=args.scheduler,

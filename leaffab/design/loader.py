@@ -102,6 +102,12 @@ def _where(source: Path | None) -> str:
     return str(source) if source is not None else "<design>"
 
 
+def check_value(key: Key, value: Any, where: str) -> Any:
+    """Type- and range-check one value of ``key`` as a design file's value is checked; returns it
+    normalised (floats as float, lists as tuples). Public for the sweeps' design keys."""
+    return _check_value(key, value, where)
+
+
 def _check_value(key: Key, value: Any, where: str) -> Any:
     """Type- and range-check one value; returns it normalised (floats as float, lists as tuples)."""
 

@@ -5,7 +5,7 @@ lattice as fine as a maker would set them, within the schema's ranges, less what
 | --- | --- | --- |
 | ``pattern.n_cell`` | 3 to 10 | the schema allows 24; past 10 cells alpha < 18 deg and the panels are slivers of the leaf's disc (a search-range choice; ``--fix`` reaches any n) |
 | ``pattern.L1_mm`` | 1 mm steps, from the object's reach to the bed's | below, no leaf reaches round the object; above, no leaf fits the bed (:func:`l1_range`) |
-| ``pattern.L2_mm`` | L2/L1 = 0.25 to 0.70 in 0.05 | the design-space map's range (leaffab.fabrication.design_space) |
+| ``pattern.L2_mm`` | L2/L1 = 0.25 to 0.70 in 0.05 | the design-space map's range (leaffab.asbuilt.design_space) |
 | ``pattern.outer_length_mm`` | Lo/L1 = 0.5 to 1.5 in 0.05 | the prototype has 1; a search-range choice |
 | ``pet.creases`` | every non-empty set of boundary, main (inner and outer: one crease section), sub | the PET roles of the schema; main_inner without main_outer would leave the other main crease at the PET's stiffness per width without PET |
 | ``pet.cut_length_mm`` | 0 to 3 mm in 0.25 mm | 0: no perforation; the prototype cuts 1 mm |

@@ -11,12 +11,21 @@ design search sends many small ones).
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Callable, Iterable
 
 INSTALL_HINT = "pip install 'leaffab[sweep]'"
 IN_FLIGHT_PER_WORKER = 4
 """Tasks handed out ahead per worker: enough to keep every worker busy, few enough that an
 interrupted run has not queued the whole sweep."""
+
+
+def available_cpus() -> int:
+    """The CPUs this process may run on (the default number of workers)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
 
 
 def _init_worker() -> None:
@@ -36,19 +45,53 @@ class Engine:
         self.scheduler = scheduler
         self._pool = None
         self._client = None
+        self._futures: set = set()
 
     def __enter__(self) -> Engine:
         if self.scheduler is not None:  # a cluster that is not there fails before any work
             self._client = connect(self.scheduler)
         return self
 
-    def __exit__(self, *exc) -> None:
-        self.close()
+    def __exit__(self, kind, *exc) -> None:
+        if kind is not None and not issubclass(kind, Exception):  # KeyboardInterrupt, leaffab's Interrupted
+            self.abort()
+        else:
+            self.close()
 
     def close(self) -> None:
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+        self._close_client()
+
+    def abort(self) -> None:
+        """Stop now (Ctrl-C, SIGTERM): cancel the tasks not started, end the pool's workers in the
+        middle of their evaluations instead of waiting for them (a banded evaluation can take
+        minutes), and drop the cluster's queued tasks. Rows already handed to ``on_result`` are
+        kept by the caller; the others are computed again by a resumed run."""
+        pool, self._pool = self._pool, None
+        if pool is not None:
+            # the executor's own process table: the standard library (3.11) has no public way to
+            # end its workers before their current call returns
+            processes = list(getattr(pool, "_processes", {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for proc in processes:
+                if proc.is_alive():
+                    proc.terminate()
+            for proc in processes:
+                proc.join(timeout=5)
+                if proc.is_alive():
+                    proc.kill()
+                    proc.join(timeout=5)
+        if self._client is not None:
+            try:
+                self._client.cancel(list(self._futures), force=True)
+            except Exception:  # noqa: BLE001 - the cluster may already be gone; we are stopping anyway
+                pass
+            self._futures = set()
+        self._close_client()
+
+    def _close_client(self) -> None:
         if self._client is not None:
             self._client.close()
             self._client = None
@@ -96,6 +139,8 @@ class Engine:
         except BaseException:
             for future in pending:
                 future.cancel()
+            if not isinstance(sys.exc_info()[1], Exception):  # interrupted: do not wait for the workers
+                self.abort()
             raise
 
     def _run_dask(self, tasks: list, on_result) -> None:
@@ -109,13 +154,18 @@ class Engine:
         workers = max(1, len(client.scheduler_info().get("workers", {})))
         queue = iter(tasks)
         first = [client.submit(evaluate_task, t, pure=False) for _, t in zip(range(workers * IN_FLIGHT_PER_WORKER), queue)]
+        self._futures = set(first)
         running = as_completed(first, loop=client.loop)
         for future in running:
             on_result(future.result())
+            self._futures.discard(future)
             future.release()
             task = next(queue, None)
             if task is not None:
-                running.add(client.submit(evaluate_task, task, pure=False))
+                nxt = client.submit(evaluate_task, task, pure=False)
+                self._futures.add(nxt)
+                running.add(nxt)
+        self._futures = set()
 
 
 def run_tasks(tasks: Iterable, *, workers: int = 1, scheduler: str | None = None,

@@ -3,7 +3,7 @@ design -> one row of the results table.
 
 For each design, in this order, each step recorded even when a later one cannot run:
 
-1. **cuts**: ``leaffab cut`` would write its files (:func:`leaffab.fabrication.design_space.try_cut`,
+1. **cuts**: ``leaffab cut`` would write its files (:func:`leaffab.asbuilt.fabricate`,
    the thickness rule, the combs, the PET bond, the kerf, the sheet; docs/model.md §8); else the
    refusal and its short reason. A design the schema refuses does not cut either.
 2. **size**: the flat leaf's bounding box and its radius (the farthest vertex from O; each cell is
@@ -26,7 +26,7 @@ import os
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-EVALUATION_VERSION = "2"
+EVALUATION_VERSION = "3"
 """Part of every row's identity: a results file written by an evaluation of another version is not
 reused by a resumed run."""
 
@@ -143,14 +143,27 @@ def _finite(v) -> float | None:
 
 
 def evaluate_design(design, inputs: Inputs) -> Evaluation:
-    """Evaluate ``design`` (see the module docstring). A refusal of the design by the cut check or
-    the model is recorded in the row, never raised."""
+    """Evaluate ``design`` (see the module docstring) on one as-built model
+    (:func:`leaffab.asbuilt.solve`, docs/model.md §8), solved once and shared by the cut check,
+    the landscape and every drop model of the window and its band. A refusal of the design by the
+    cut check or the model is recorded in the row, never raised."""
+    from dataclasses import replace
+
+    from leaffab.asbuilt import fabricate, solve
+    from leaffab.asbuilt.design_space import reason_of
     from leaffab.dynamics.answer import build_model
     from leaffab.errors import LeaffabError
-    from leaffab.fabrication.design_space import reason_of, try_cut
     from leaffab.prediction.threshold import NotBistableError, predict
 
-    refusal = try_cut(design)
+    try:
+        as_built = solve(design)
+    except LeaffabError as exc:  # a design the as-built model refuses outright (e.g. no hinge layer)
+        return _empty(refusal=str(exc), refusal_reason=reason_of(str(exc)), note=str(exc))
+    try:
+        fabricate(design, suggest=False, as_built=as_built)  # what leaffab cut does, without its files
+        refusal = None
+    except LeaffabError as exc:
+        refusal = str(exc)
     row: dict[str, Any] = {"cuts": refusal is None, "refusal": refusal or "",
                            "refusal_reason": "" if refusal is None else reason_of(refusal)}
     notes = []
@@ -161,16 +174,17 @@ def evaluate_design(design, inputs: Inputs) -> Evaluation:
         notes.append(str(exc))
         return _empty(**row, note="; ".join(notes))
     try:
-        pred = predict(design, inputs.calibration)
+        pred = predict(design, inputs.calibration, as_built=as_built)
     except NotBistableError as exc:
         return _empty(**row, bistable=False, note=str(exc))
     except LeaffabError as exc:
         return _empty(**row, note=str(exc))
     row.update(bistable=True, h_star_m=pred.threshold_height_m, delta_E_g_J=pred.delta_E_g_J,
                delta_E_r_J=pred.delta_E_r_J, xi=pred.xi)
+    drop = replace(inputs.drop_inputs(), as_built=as_built)
     cache: dict = {}
     try:
-        model = build_model(design, inputs.drop_inputs(), cache=cache)
+        model = build_model(design, drop, cache=cache)
         window = _window(model)
     except LeaffabError as exc:
         return _empty(**row, note=str(exc))
@@ -181,7 +195,7 @@ def evaluate_design(design, inputs: Inputs) -> Evaluation:
     elif window.h_escape_m is None:
         notes.append(f"no drop up to {window.escape_limit_m:g} m escapes (the search limit)")
     if inputs.band and window.h_trigger_m is not None:
-        trigger_band, escape_band = _band(design, inputs, model, window, cache)
+        trigger_band, escape_band = _band(design, drop, model, window, cache)
         if trigger_band is not None:
             row["h_trigger_band_lo_m"], row["h_trigger_band_hi_m"] = trigger_band
         if escape_band is not None:
@@ -202,7 +216,7 @@ def band_source() -> str:
     return BAND_COVERS
 
 
-def _band(design, inputs: Inputs, model, window, cache):
+def _band(design, drop, model, window, cache):
     """The band of each end as ``window --band`` computes it (leaffab.dynamics.window.sensitivity
     and paired_band: each uncertain input at its range ends, one at a time, root-sum-square of the
     shifts below and above); an end without a value, or a band end the search did not find (an
@@ -211,8 +225,6 @@ def _band(design, inputs: Inputs, model, window, cache):
 
     from leaffab.dynamics.answer import build_model
     from leaffab.dynamics.window import paired_band, sensitivity
-
-    drop = inputs.drop_inputs()
 
     def build(**kw):
         cal = kw.pop("calibration", drop.calibration)
@@ -269,9 +281,11 @@ def design_of(task: Task):
 def evaluate_task(task: Task) -> tuple[int, str, dict]:
     """(row, row id, the row's evaluated columns) for one task; a design the schema refuses is a
     row that does not cut, with the loader's message as its refusal."""
+    from leaffab.atomic import pause_point
     from leaffab.errors import LeaffabError
 
     _count(task)
+    pause_point(f"sweep-evaluate-{task.row}")  # the interruption test holds one row mid-evaluation
     try:
         design = design_of(task)
     except LeaffabError as exc:

@@ -68,12 +68,12 @@ def design_key(name: str, *, where: str) -> DesignKey:
 def check_value(dkey: DesignKey, value: Any, *, where: str) -> Any:
     """``value`` checked against the key's type and range (the loader's own check), normalised:
     floats as float, lists as tuples."""
-    from leaffab.design.loader import _check_value  # the one type-and-range check of design values
+    from leaffab.design.loader import check_value as check  # the one type-and-range check of design values
 
     if dkey.key.kind == "float" and isinstance(value, int) and not isinstance(value, bool):
         value = float(value)
     try:
-        return _check_value(dkey.key, value, "")
+        return check(dkey.key, value, "")
     except LeaffabError as exc:  # the loader names the bare key; name the dotted one
         reason = str(exc).strip().removeprefix(f"{dkey.key.name}:").strip()
         raise LeaffabError(f"{where} {dkey.name!r}: {reason}") from None
