@@ -113,7 +113,8 @@ def design_for() -> None:
               f"processes), {doc['evaluated']} designs evaluated, {doc['banded']} banded  [target < 600 s wall on 2 "
               f"cores]; load average {os.getloadavg()[0]:.1f}")
         if best:
-            print(f"  best: {best['values']}, window {best['h_trigger_m'] * 1000:.0f}-{best['h_escape_m'] * 1000:.0f} mm, "
+            top = "none found" if best["h_escape_m"] is None else f"{best['h_escape_m'] * 1000:.0f} mm"
+            print(f"  best: {best['values']}, window {best['h_trigger_m'] * 1000:.0f} mm to {top}, "
                   f"margin {best['margin']:.2f}")
 
 

@@ -63,6 +63,7 @@ def run(args) -> int:
 
     from leaffab.design import load_design
     from leaffab.dynamics.answer import inputs_from_args
+    from leaffab.sweep.engine import available_cpus
     from leaffab.sweep.evaluate import from_drop_inputs
     from leaffab.sweep.run import DEFAULT_BATCH, run_sweep
     from leaffab.sweep.spec import read_spec
