@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import math
 import re
 import shutil
 import subprocess
@@ -19,15 +20,17 @@ CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 PROTOTYPE_FIXED = ["--fix", "pattern.L1_mm=70", "--fix", "pattern.L2_mm=30", "--fix", "pattern.outer_length_mm=70",
                    "--fix", 'pet.creases=["boundary"]', "--fix", "pet.cut_length_mm=1.0"]
 OBJECT = ["--object-mass", "22.3", "--object-radius", "35"]
-# The small space: the prototype's lengths with eight cells (whose window has both ends in the drop
-# model), cut length x gap; every point keeps at least one cut, so no two points are the same leaf.
+# The small space: the prototype's lengths with eight cells, cut length x gap, where every point's
+# window has both ends in the drop model on the laminate as cut (a 4 mm gap with 1.5 mm cuts holds
+# up to the search limit, so it has no escape end for the drops test to probe); every point keeps at
+# least one cut, so no two points are the same leaf.
 N_CELL = 8
 CUTS = (0.5, 1.5)
-GAPS = (4.0, 8.0, 12.0)
+GAPS = (8.0, 12.0)
 HEIGHT_MM = 780.0
 SMALL = [*OBJECT, "--drop-height", str(HEIGHT_MM), "--fix", "pattern.L1_mm=70", "--fix", "pattern.L2_mm=30",
          "--fix", "pattern.outer_length_mm=70", "--fix", 'pet.creases=["boundary"]', "--fix", f"pattern.n_cell={N_CELL}",
-         "--range", "pet.cut_length_mm=0.5:1.5:1", "--range", "pet.gap_mm=4:12:4", "--samples", "2", "--top", "2",
+         "--range", "pet.cut_length_mm=0.5:1.5:1", "--range", "pet.gap_mm=8:12:4", "--samples", "2", "--top", "2",
          "--workers", "1"]
 
 
@@ -86,7 +89,7 @@ def test_margin_is_in_units_of_each_ends_band():
 
 @pytest.fixture(scope="module")
 def small(tmp_path_factory):
-    """design-for on a small search space: cut length in {0.5, 1.5} x gap in {4, 8, 12} mm, the rest fixed."""
+    """design-for on a small search space: cut length in {0.5, 1.5} x gap in {8, 12} mm, the rest fixed."""
     from leaffab.cli import main
 
     d = tmp_path_factory.mktemp("design-for")
@@ -105,10 +108,17 @@ def brute_force_best():
 
     proto = load_design(template_path("paper-prototype"))
     drop = inputs_from_args(SimpleNamespace(calibration=None, no_calibration=False), proto)
+    # design-for's PET crease sections hold the calibration's values (docs/model.md §11), not the
+    # template's rounded ones; the laminate as cut is solved on those (§8), so the bands see them
+    cal, boundary = drop.calibration, proto.creases["boundary"]
+    creases = {**proto.creases, "boundary": replace(boundary, kappa_per_width=cal.kappa_per_width,
+                                                    rest_angle_deg=math.copysign(cal.rest_angle_deg,
+                                                                                 boundary.rest_angle_deg))}
     h = HEIGHT_MM / 1000
     best = None
     for cut, gap in itertools.product(CUTS, GAPS):
-        d = replace(proto, pattern=replace(proto.pattern, n_cell=N_CELL), pet=replace(proto.pet, cut_length_mm=cut, gap_mm=gap))
+        d = replace(proto, pattern=replace(proto.pattern, n_cell=N_CELL), creases=creases,
+                    pet=replace(proto.pet, cut_length_mm=cut, gap_mm=gap))
         e = evaluate_design(d, Inputs(drop.calibration, drop.loss_factor, drop.loss_source, band=True,
                                       loss_range=tuple(drop.loss_range), synthetic=drop.synthetic))
         assert e.cuts and e.h_trigger_m is not None
@@ -149,8 +159,11 @@ def test_json_lists_the_designs_best_first_with_the_contract_keys(small):
 def test_the_winners_own_drops_are_the_windows_outcomes(small, run_cli):
     best = json.loads((small / "design-for.json").read_text())["designs"][0]
     path = small / best["file"]
+    # Just above h_escape, not 1.25 h_escape: in the drop model the outcome above h_escape is not
+    # monotonic (this winner, h_escape 934 mm, escapes up to about 1.0 m and grasps again from about
+    # 1.05 m), so the window's end is probed where the window puts it, past the bisection's tolerance.
     for height, outcome in ((HEIGHT_MM / 1000, "grasp"), (0.8 * best["h_trigger_m"], "no_trigger"),
-                            (1.25 * best["h_escape_m"], "trigger_no_hold")):
+                            (1.02 * best["h_escape_m"], "trigger_no_hold")):
         code, out, err = run_cli("drop", path, "--height", f"{height:.6f}", "--json")
         assert code == 0, err
         assert json.loads(out)["outcome"] == outcome, height
