@@ -43,8 +43,9 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
     pattern`` (None: the closed stable state); ``space_grid`` the report's design-space grid. The
     design's laminate is solved once (:func:`leaffab.asbuilt.solve`) and every output uses it."""
     from leaffab.asbuilt import fabricate, solve
-    from leaffab.exports.fold_target import chosen_fold_target, target_fold_json
+    from leaffab.exports.fold_target import chosen_fold_target, target_fold_angles_rad, target_fold_json
     from leaffab.fabrication.cutset import cut_outputs
+    from leaffab.fabrication.shop import shop_plan
     from leaffab.pattern import pattern_for
     from leaffab.pattern.svg import crease_pattern_svg
     from leaffab.prediction.calibrated import design_calibration, from_cal_json
@@ -61,15 +62,20 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
         notes.append(note)
     outputs = {
         "pattern.fold": target_fold_json(pattern, target, title=title).encode(),
-        "pattern.svg": crease_pattern_svg(pattern, title=title),
+        "pattern.svg": crease_pattern_svg(pattern, title=title,
+                                          fold_angles_rad=target_fold_angles_rad(pattern, target.psi_rad)),
     }
     progress("cut files")
     fab = fabricate(design, as_built=ab)
-    cut = cut_outputs(design, fab=fab, formats=formats, dxf_version=dxf_version)
+    shop = shop_plan(fab)  # one shop plan (and its weeding) for the cut files and the report
+    cut = cut_outputs(design, fab=fab, formats=formats, dxf_version=dxf_version, plan=shop)
     clash = sorted(set(cut) & set(outputs))
     if clash:
         raise AssertionError(f"cut files collide with other outputs: {clash}")
     outputs.update(cut)
+    from leaffab.fabrication.manifest import manifest_notes
+
+    notes += manifest_notes(json.loads(cut["manifest.json"]))
 
     values = result = None
     if design.calibration is not None:
@@ -97,7 +103,7 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
     progress("report")
     rep = make_report(design, calibration=values, calibration_result=result, fabrication=fab, progress=progress,
                       window=window, as_built=ab, space_grid=space_grid,
-                      calibration_svg=outputs.get("calibration.svg"))
+                      calibration_svg=outputs.get("calibration.svg"), shop=shop)
     outputs["report.html"] = rep.html.encode()
     outputs["report.json"] = _json(rep.data)
     return outputs, notes

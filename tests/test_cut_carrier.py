@@ -10,7 +10,7 @@ import pytest
 from shapely import union_all
 from shapely.geometry import LineString, Point, Polygon
 
-from _cut_readback import pet_strips, read_dxf
+from _cut_readback import pet_strips, read_layer
 from leaffab.fabrication.carrier import TAB_WIDTH_MM, carrier_for
 from leaffab.fabrication.frames import CreaseFrame
 
@@ -22,7 +22,7 @@ def out(prototype_cut_folder):
 
 @pytest.fixture(scope="module")
 def pet(out):
-    return read_dxf(out / "pet.dxf"), json.loads((out / "manifest.json").read_text())
+    return read_layer(out, "pet"), json.loads((out / "manifest.json").read_text())
 
 
 def test_cutting_the_pet_sheet_frees_only_waste_the_strips_stay_in_the_carrier(pet):

@@ -27,7 +27,8 @@ def register(sub) -> None:
     p.add_argument("--width", type=_widths, required=True, metavar="MM[,MM...]",
                    help="effective crease width w_eff of the sample (mm): the width the coupon's manifest states "
                    "(for an unperforated sample its full width); one value for every file, or one per file")
-    p.add_argument("--flap-length", type=float, metavar="MM", help="flap length a of the fixture (mm)")
+    p.add_argument("--flap-length", type=common.schema_number("calibration", "flap_length_mm", "--flap-length"),
+                   metavar="MM", help="flap length a of the fixture (mm)")
     p.add_argument("--initial-angle", type=float, metavar="DEG",
                    help="fold angle at zero displacement (deg, in (0, 180))")
     add_role_flags(p)
@@ -51,15 +52,21 @@ def add_role_flags(p) -> None:
 
 
 def _widths(text: str) -> tuple[float, ...]:
+    """One width or one per file, each in the range of [calibration] width_mm (one declaration,
+    :func:`leaffab.commands.common.schema_number`)."""
+    import argparse
+
     from leaffab.errors import LeaffabError
 
-    try:
-        out = tuple(float(t) for t in text.split(",") if t.strip())
-    except ValueError:
-        raise LeaffabError(f"--width {text}: expected a width in mm, or comma-separated widths, one per file") from None
-    if not out:
+    parts = [t for t in text.split(",") if t.strip()]
+    if not parts:
         raise LeaffabError("--width: give the sample width in mm")
-    return out
+    width = common.schema_number("calibration", "width_mm", "--width")
+    try:
+        return tuple(width(t) for t in parts)
+    except argparse.ArgumentTypeError as exc:
+        raise LeaffabError(f"--width {text[:60]}: {exc}; expected a width in mm, or comma-separated widths, one "
+                           "per file") from None
 
 
 def common_reading_flags(p) -> None:

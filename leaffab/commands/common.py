@@ -31,10 +31,31 @@ def design_path(args) -> Path:
 
 
 def load(args):
-    """Load the design named by ``args.design`` (see :func:`design_path`)."""
+    """Load the design named by ``args.design`` (see :func:`design_path`) and check every output
+    path of the command against it (:func:`check_outputs`) before any work."""
     from leaffab.design import load_design
 
-    return load_design(design_path(args))
+    design = load_design(design_path(args))
+    check_outputs(args, design)
+    return design
+
+
+OUTPUT_OPTIONS = ("output", "svg", "csv", "plot", "plot_family", "plot_path", "fold", "gif")
+"""``args`` attributes that name an output file (``output`` is a folder for build, cut and coupon)."""
+
+
+def check_outputs(args, design=None) -> None:
+    """The one check every writing command shares: no output path may be an input of the run (a file
+    named on the command line, the design, a file the design names, any file read so far), a
+    folder, a device or a FIFO. The CLI calls it before the command runs and :func:`load` again
+    once the design is known; :mod:`leaffab.atomic` repeats it when the files are written."""
+    from leaffab.atomic import check_target
+
+    protect = inputs(args, design)
+    for dest in OUTPUT_OPTIONS:
+        value = getattr(args, dest, None)
+        if isinstance(value, str) and value.strip() and not Path(value).is_dir():
+            check_target(Path(value), protect)
 
 
 def inputs(args, design=None) -> tuple[Path, ...]:
@@ -66,9 +87,37 @@ def require_suffix(path: str, suffixes: tuple[str, ...], option: str) -> Path:
     return p
 
 
+def schema_number(section: str, key: str, flag: str):
+    """argparse type of a flag that sets a design value: the schema's own type and range (one
+    declaration), so ``--ball-mass`` takes exactly what ``[ball] mass_g`` takes."""
+    import argparse
+    import math
+
+    def parse(text: str):
+        from leaffab.design.loader import check_number
+        from leaffab.design.schema import SECTIONS_BY_NAME
+
+        declared = SECTIONS_BY_NAME[section].key(key)
+        try:
+            value = int(text) if declared.kind == "int" else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {'an integer' if declared.kind == 'int' else 'a number'}, "
+                                             f"got {text[:40]!r}") from None
+        if isinstance(value, float) and not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"expected a finite number, got {text[:40]!r}")
+        try:
+            return check_number(declared, value, f"[{section}]")
+        except LeaffabError as exc:
+            raise argparse.ArgumentTypeError(f"{str(exc).split(': ', 1)[1]} (the range of [{section}] {key})") from None
+
+    parse.__name__ = flag  # argparse names the type in "invalid <type> value"
+    return parse
+
+
 def add_ball_mass_argument(parser) -> None:
     """``--ball-mass G`` of the commands that drop a ball (predict, drop, window)."""
-    parser.add_argument("--ball-mass", type=float, metavar="G", help="ball mass (g); default: the design's [ball] mass_g")
+    parser.add_argument("--ball-mass", type=schema_number("ball", "mass_g", "--ball-mass"), metavar="G",
+                        help="ball mass (g, as [ball] mass_g allows); default: the design's [ball] mass_g")
 
 
 def add_design_space_grid_argument(parser) -> None:

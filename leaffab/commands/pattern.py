@@ -31,6 +31,12 @@ def register(sub) -> None:
     p.set_defaults(run=run)
 
 
+def _target(design, fold_to):
+    from leaffab.exports.fold_target import chosen_fold_target
+
+    return chosen_fold_target(design, fold_to)
+
+
 def run(args) -> int:
     import sys
 
@@ -47,18 +53,26 @@ def run(args) -> int:
     design = common.load(args)
     pattern = pattern_for(design)
     title = f"{design.name} crease pattern"
+    target = None
     if out.suffix.lower() == ".cp":
         from leaffab.pattern.cp import cp_text
 
         outputs = {out: cp_text(pattern).encode()}
     else:
-        from leaffab.exports.fold_target import chosen_fold_target, target_fold_json
+        from leaffab.exports.fold_target import target_fold_json
 
-        target, note = chosen_fold_target(design, args.fold_to)
+        target, note = _target(design, args.fold_to)
         if note:
             print(f"leaffab: note: {note}", file=sys.stderr)
         outputs = {out: target_fold_json(pattern, target, title=title).encode()}
     if args.svg:
-        outputs[args.svg] = crease_pattern_svg(pattern, title=title)
+        if target is None:
+            target, note = _target(design, None)
+            if note:
+                print(f"leaffab: note: {note} (the SVG's fold angles)", file=sys.stderr)
+        from leaffab.exports.fold_target import target_fold_angles_rad
+
+        outputs[args.svg] = crease_pattern_svg(pattern, title=title,
+                                               fold_angles_rad=target_fold_angles_rad(pattern, target.psi_rad))
     atomic.write_many(outputs, protect=common.inputs(args, design))
     return 0

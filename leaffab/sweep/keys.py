@@ -68,7 +68,7 @@ def design_key(name: str, *, where: str) -> DesignKey:
 def check_value(dkey: DesignKey, value: Any, *, where: str) -> Any:
     """``value`` checked against the key's type and range (the loader's own check), normalised:
     floats as float, lists as tuples."""
-    from leaffab.design.loader import check_value as check  # the one type-and-range check of design values
+    from leaffab.design.loader import check_number as check  # the one type-and-range check of design values
 
     if dkey.key.kind == "float" and isinstance(value, int) and not isinstance(value, bool):
         value = float(value)
