@@ -22,11 +22,14 @@ PROTOTYPE = template_path("paper-prototype")
 CSV = PROTOTYPE.parent.parent / "calibration" / "pet-crease-cyclic-100.csv"
 
 REQUIRED = {"width": "25", "height": "0.3", "target_height": "0.3", "control": "1,2", "flap_length": "20",
-            "initial_angle": "100"}
+            "initial_angle": "100", "object_mass": "22.3", "object_radius": "35", "drop_height": "600"}
 """Values of required options that are not files (a new command with a new one adds it here)."""
 
 FAST = {"simulate": ["--max-steps", "3"], "xi-map": ["--step", "30"], "landscape": ["--points", "101"],
-        "calibrate": ["--flap-length", "20", "--initial-angle", "100"]}
+        "calibrate": ["--flap-length", "20", "--initial-angle", "100"], "sweep": ["--workers", "1"],
+        "design-for": ["--workers", "1", "--top", "1", "--samples", "1", "--fix", "pattern.n_cell=5",
+                       "--fix", "pattern.L1_mm=70", "--fix", "pattern.L2_mm=30", "--fix", "pattern.outer_length_mm=70",
+                       "--fix", 'pet.creases=["boundary"]', "--fix", "pet.cut_length_mm=1", "--fix", "pet.gap_mm=8"]}
 """Options that keep a command's work small (or that it needs although argparse cannot say so)."""
 
 CHOICE = {"psi": "10"}
@@ -78,12 +81,21 @@ def command_line(name: str, p: argparse.ArgumentParser, design: Path, data: Path
             args.append(str(data))
         elif a.dest == "output" and name == "init":
             args.append(aim.get("output", str(scratch / "new.toml")))
+        elif a.dest == "spec":  # a sweep of one row of the design; a SPEC run needs its results file
+            scratch.mkdir(parents=True, exist_ok=True)
+            spec = scratch / "spec.toml"
+            spec.write_text(f'base = "{design}"\n[grid]\n"pattern.n_cell" = [5]\n')
+            args.append(str(spec))
+            if "output" not in aim:
+                args += ["-o", str(scratch / "results.csv")]
         elif a.dest not in ("help", "command"):
             raise AssertionError(f"{name}: positional {a.dest!r} has no value here")
     required = [a for a in p._actions if a.option_strings and a.required]
     for group in p._mutually_exclusive_groups:
         if group.required:
             required.append(next(a for a in group._group_actions if a.dest in REQUIRED or a.dest in CHOICE))
+    if any(a.dest == "stack" for a in p._actions):  # design-for: the design is the stack it searches from
+        args += ["--stack", str(design)]
     for a in output_actions(p):
         if a.dest in aim:
             args += [a.option_strings[-1], aim[a.dest]]

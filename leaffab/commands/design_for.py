@@ -138,6 +138,14 @@ def run(args) -> int:
     from leaffab.designfor.search import DEFAULT_MAX_EVALUATIONS, DEFAULT_SAMPLES, Evaluator, Settings, search
     from leaffab.sweep.engine import Engine
 
+    # the names the search may write, refused now if one is an input: not after minutes of search
+    from leaffab import atomic
+
+    protect = (base_path, *common.inputs(args, base))
+    for name in ("design-for.json", "design-for.html", "evaluated.csv", "closest.toml",
+                 *(f"design-{i}.toml" for i in range(1, (args.top or 1) + 1))):
+        atomic.check_target(Path(args.output) / name, protect)
+
     settings = Settings(samples=args.samples or DEFAULT_SAMPLES, seed=args.seed,
                         max_evaluations=args.max_evaluations or DEFAULT_MAX_EVALUATIONS, top=args.top)
     h = args.drop_height / 1000.0
@@ -162,9 +170,8 @@ def run(args) -> int:
     query = Query(mass, radius, h, bed, stack_name, contact, eta, src, None if cal is None else cal.to_json_dict(),
                   drop_inputs.synthetic)
     doc, files = _outputs(result, query, space, settings, base_data, str(base_path), Path(args.output))
-    from leaffab import atomic
 
-    atomic.publish_folder(Path(args.output), files, protect=(base_path, *common.inputs(args, base)))
+    atomic.publish_folder(Path(args.output), files, protect=protect)
     if args.json:
         common.print_json(doc)
         return 0

@@ -73,6 +73,10 @@ def run(args) -> int:
     inputs = from_drop_inputs(inputs_from_args(args, base), band=args.band)
     workers = args.workers if args.workers is not None else available_cpus()
     protect = (source, *common.inputs(args, base))
+    if args.plot:  # refused now if it is an input, not after the sweep
+        from leaffab import atomic
+
+        atomic.check_target(args.plot, protect + (output,))
     where = args.scheduler or (f"{workers} local worker{'s' if workers > 1 else ''}")
     outcome = run_sweep(spec, inputs, output, workers=workers, scheduler=args.scheduler,
                         batch=args.batch or DEFAULT_BATCH, protect=protect,

@@ -80,7 +80,7 @@ def run_sweep(spec, inputs: Inputs, output: Path, *, workers: int = 1, scheduler
         store.require_pyarrow()
     # The publish checks the target again; checking it now refuses an input or a folder before
     # hours of work, not after.
-    atomic._check_target(output, protect)
+    atomic.check_target(output, protect)
     tasks = tasks_of(spec, inputs)
     checkpoints = Checkpoints(output, batch=batch)
     done = store.earlier_rows(output)
