@@ -27,7 +27,7 @@ from leaffab import __version__
 from leaffab.errors import Interrupted, LeaffabError
 
 COMMANDS = ("init", "build", "pattern", "landscape", "xi_map", "simulate", "shape", "inspect", "calibrate", "predict",
-            "drop", "window", "tune", "report", "cut", "coupon", "serve")
+            "drop", "window", "drops", "tune", "report", "cut", "coupon", "serve")
 """Subcommand modules under :mod:`leaffab.commands`, in the order ``--help`` lists them."""
 
 
@@ -112,7 +112,8 @@ def _os_error_message(exc: OSError) -> str:
 
 _PATH_OPTIONS = {"design": "DESIGN", "data": "DATA.csv", "output": "-o", "svg": "--svg", "csv": "--csv",
                  "plot": "--plot", "plot_family": "--plot-family", "plot_path": "--plot-path", "fold": "--fold",
-                 "gif": "--gif", "drops": "--drops", "calibration": "--calibration"}
+                 "gif": "--gif", "drops": "--drops", "calibration": "--calibration",
+                 "drops_file": "DROPS.csv", "drops_fit": "--drops-fit"}
 """Arguments that name a file or folder: an empty one is an error, never "the current folder"
 or "no output"."""
 

@@ -42,7 +42,7 @@ def inputs(args, design=None) -> tuple[Path, ...]:
     command line and every file the design names (its own file, its ``[calibration]`` data),
     whether or not this command reads them."""
     out = []
-    for name in ("design", "calibration", "drops", "data"):
+    for name in ("design", "calibration", "drops", "data", "drops_file", "drops_fit"):
         v = getattr(args, name, None)
         if v:
             out.append(Path(v))
@@ -51,6 +51,8 @@ def inputs(args, design=None) -> tuple[Path, ...]:
             out.append(Path(design.source))
         if design.calibration is not None:
             out.append(Path(design.calibration.data))
+        if getattr(design.dynamics, "drops_fit", None) is not None:
+            out.append(Path(design.dynamics.drops_fit))
     return tuple(out)
 
 

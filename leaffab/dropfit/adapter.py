@@ -1,0 +1,111 @@
+"""The one place that knows how the drop model is built and how its window is searched
+(docs/model.md §9): given a design, its calibration, a ball and values for some design keys, the
+window ends h_trigger and h_escape. Everything else in :mod:`leaffab.dropfit` sees only this.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, fields, is_dataclass, replace
+
+from leaffab.errors import LeaffabError
+
+
+@dataclass(frozen=True)
+class Ball:
+    """The dropped ball of a set of drops."""
+
+    mass_g: float
+    radius_mm: float
+
+    def label(self) -> str:
+        return f"{self.mass_g:g} g, radius {self.radius_mm:g} mm"
+
+
+@dataclass(frozen=True)
+class Ends:
+    """Both ends of the capture window (m); None: none found (no trigger up to the model's largest
+    height, no escape up to ``escape_limit_m``)."""
+
+    h_trigger_m: float | None
+    h_escape_m: float | None
+    escape_limit_m: float
+
+
+@dataclass(frozen=True)
+class ModelInputs:
+    """What the drop model is built from besides the fitted keys: the design, the calibration
+    values applied to its PET creases (or None) and the crease loss factor the calibration fitted
+    (None: the design's, else the model's default) with its source."""
+
+    design: object
+    calibration: object = None
+    loss_factor: float | None = None
+    loss_source: str | None = None
+
+
+FITTED_LOSS_SOURCE = "fitted to drops"
+
+_MODEL_FIELDS = {"ball.restitution": "restitution", "dynamics.loss_factor": "loss_factor"}
+"""Design keys that only change a field of a built model (no new leaf tables)."""
+
+
+def design_ball(design) -> Ball:
+    return Ball(float(design.ball.mass_g), float(design.ball.radius_mm))
+
+
+def apply_overrides(design, values: dict[str, float]):
+    """``design`` with each ``section.key`` of ``values`` set (``[ball] restitution``, ``[dynamics]
+    loss_factor``, ...); a key that names no field of a simple section is an error."""
+    for name, v in sorted(values.items()):
+        section, _, key = name.rpartition(".")
+        spec = getattr(design, section, None) if section and "." not in section else None
+        if spec is None or not is_dataclass(spec) or key not in {f.name for f in fields(spec)}:
+            raise LeaffabError(f"{name}: not a key of the design's drop-model sections")
+        design = replace(design, **{section: replace(spec, **{key: float(v)})})
+    return design
+
+
+@functools.lru_cache(maxsize=16)
+def _base_model(inputs: ModelInputs, ball: Ball, slow: tuple):
+    from leaffab.dynamics.model import drop_model
+
+    design = apply_overrides(inputs.design, dict(slow))
+    design = replace(design, ball=replace(design.ball, radius_mm=ball.radius_mm))
+    return drop_model(design, inputs.calibration, ball_mass_g=ball.mass_g, loss_factor=inputs.loss_factor,
+                      loss_source=inputs.loss_source)
+
+
+def model_for(inputs: ModelInputs, ball: Ball, values: dict[str, float] | None = None):
+    """The drop model with ``values`` applied (leaf tables reused when only model fields change)."""
+    values = dict(values or {})
+    cheap = {k: v for k, v in values.items() if k in _MODEL_FIELDS}
+    slow = tuple(sorted((k, float(v)) for k, v in values.items() if k not in _MODEL_FIELDS))
+    model = _base_model(inputs, ball, slow)
+    if cheap:
+        kw = {_MODEL_FIELDS[k]: float(v) for k, v in cheap.items()}
+        if "loss_factor" in kw:
+            kw["loss_source"] = FITTED_LOSS_SOURCE
+        model = replace(model, **kw)
+    return model
+
+
+def current_values(inputs: ModelInputs, ball: Ball, names) -> dict[str, float]:
+    """The value the model uses now for each design key in ``names`` (its default for the fit)."""
+    model = model_for(inputs, ball)
+    out = {}
+    for name in names:
+        if name in _MODEL_FIELDS:
+            out[name] = float(getattr(model, _MODEL_FIELDS[name]))
+        else:
+            section, _, key = name.rpartition(".")
+            out[name] = float(getattr(getattr(inputs.design, section), key))
+    return out
+
+
+def window_ends(inputs: ModelInputs, ball: Ball, values: dict[str, float] | None = None) -> Ends:
+    """The capture window of ``ball`` on the design with ``values`` (design key -> value) applied."""
+    from leaffab.dynamics.window import capture_window
+
+    w = capture_window(model_for(inputs, ball, values))
+    return Ends(w.h_trigger_m, w.h_escape_m, w.escape_limit_m)

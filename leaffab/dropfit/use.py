@@ -1,0 +1,100 @@
+"""Using a fit: FIT.json read back and its values put into a design (docs/model.md §10).
+
+``window``, ``predict``, ``tune --target-window``, ``build`` and ``report`` take ``--drops-fit
+FIT.json`` (or the design key ``[dynamics] drops_fit``); every fitted value replaces the design key
+it is named by, and the commands label their results as coming from a fit.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from leaffab.errors import LeaffabError
+
+
+@dataclass(frozen=True)
+class DropsFit:
+    """A FIT.json: its file, its fitted values (design key -> value) and the whole document."""
+
+    path: Path
+    values: dict
+    doc: dict
+
+    def label_json(self) -> dict:
+        """What a command's JSON says about the fit it used."""
+        return {"file": str(self.path), "label": self.doc.get("label"), "design": self.doc.get("design"),
+                "params": {k: {"value": v["value"], "interval": v["interval"], "default": v["default"]}
+                           for k, v in self.doc["params"].items()},
+                "scatter_mm": self.doc.get("scatter_mm"), "n_drops": self.doc.get("n_drops"),
+                "window": self.doc.get("window")}
+
+    def summary(self) -> str:
+        vals = ", ".join(f"{k} = {v['value']:.4g} (default {v['default']:.4g})" for k, v in self.doc["params"].items())
+        return f"fitted to {self.doc.get('n_drops')} drops ({self.path.name}): {vals}"
+
+
+def read_fit(path) -> DropsFit:
+    """FIT.json from ``leaffab drops fit -o``; one-line errors naming the file and key."""
+    from leaffab.dropfit.params import BY_NAME
+    from leaffab.inputfiles import read_input
+
+    p = Path(path)
+    try:
+        doc = json.loads(read_input(p, what="drops fit file").decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise LeaffabError(f"{p}: not a JSON drops fit file: {exc}") from None
+    if not isinstance(doc, dict) or doc.get("kind") != "leaffab drops fit":
+        raise LeaffabError(f"{p}: not a leaffab drops fit (expected the JSON that 'leaffab drops fit -o' writes)")
+    params = doc.get("params")
+    if not isinstance(params, dict) or not params:
+        raise LeaffabError(f"{p}: params: expected an object of fitted inputs")
+    values = {}
+    for name, entry in params.items():
+        if name not in BY_NAME:
+            raise LeaffabError(f"{p}: params: {name!r} is not a drop-model input leaffab fits")
+        try:
+            v = float(entry["value"])
+            float(entry["default"])
+            lo, hi = (float(x) for x in entry["interval"])
+        except (KeyError, TypeError, ValueError):
+            raise LeaffabError(f"{p}: params.{name}: expected value, default and interval [lo, hi]") from None
+        param = BY_NAME[name]
+        if not (math.isfinite(v) and param.lo <= v <= param.hi and lo <= v <= hi):
+            raise LeaffabError(f"{p}: params.{name}.value {v!r} lies outside its range [{param.lo:g}, {param.hi:g}] "
+                               "or its interval")
+        values[name] = v
+    return DropsFit(p, values, doc)
+
+
+def fit_for(args, design) -> DropsFit | None:
+    """The fit a command uses: ``--drops-fit`` if given, else the design's ``[dynamics] drops_fit``."""
+    given = getattr(args, "drops_fit", None)
+    if given:
+        return read_fit(given)
+    path = getattr(design.dynamics, "drops_fit", None)
+    if path is None:
+        return None
+    if not Path(path).is_file():
+        raise LeaffabError(f"{design.source or design.name}: [dynamics] drops_fit: {path} does not exist (a relative "
+                           "path is taken from the design file's folder)")
+    return read_fit(path)
+
+
+def fitted_design(design, fit: DropsFit | None):
+    """``design`` with the fitted values in place of the keys they are named by."""
+    from leaffab.dropfit.adapter import apply_overrides
+
+    if fit is None:
+        return design
+    return apply_overrides(design, fit.values)
+
+
+def fitted_loss(fit: DropsFit | None, loss_factor, loss_source):
+    """The loss factor and its source: the fit's when it fitted ``dynamics.loss_factor`` (it then
+    overrides the calibration's), else those given."""
+    if fit is not None and "dynamics.loss_factor" in fit.values:
+        return fit.values["dynamics.loss_factor"], f"fitted to drops ({fit.path.name})"
+    return loss_factor, loss_source
