@@ -26,11 +26,12 @@ def _json(obj) -> bytes:
 
 
 def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None = None, dxf_version: str = "R2010",
-                  progress=lambda message: None) -> tuple[dict[str, bytes], list[str]]:
+                  progress=lambda message: None, drops_fit=None) -> tuple[dict[str, bytes], list[str]]:
     """(file name -> contents for every output, notes for the user) of :func:`build`.
 
     ``formats`` and ``dxf_version`` are those of ``leaffab cut``; ``fold_to`` that of ``leaffab
-    pattern`` (None: the closed stable state)."""
+    pattern`` (None: the closed stable state); ``drops_fit`` the drops fit whose values ``design``
+    holds (docs/model.md §10), labelled in prediction.json and shown in the report."""
     from leaffab.exports.fold_target import chosen_fold_target, target_fold_json
     from leaffab.fabrication.cutset import cut_outputs, fabricate
     from leaffab.pattern import pattern_for
@@ -72,11 +73,15 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
 
     progress("prediction")
     try:
-        outputs["prediction.json"] = _json(predict(design, values).to_json_dict())
+        pred = predict(design, values).to_json_dict()
+        if drops_fit is not None:
+            pred["drops_fit"] = drops_fit.label_json()
+        outputs["prediction.json"] = _json(pred)
     except NotBistableError as exc:
         notes.append(f"no prediction.json: {exc}")
     progress("report")
-    rep = make_report(design, calibration=values, calibration_result=result, fabrication=fab, progress=progress)
+    rep = make_report(design, calibration=values, calibration_result=result, fabrication=fab, progress=progress,
+                      drops_fit=drops_fit)
     outputs["report.html"] = rep.html.encode()
     outputs["report.json"] = _json(rep.data)
     return outputs, notes

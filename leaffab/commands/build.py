@@ -20,6 +20,7 @@ def register(sub) -> None:
                    help="output folder (default: ./leaffab-out)")
     add_format_arguments(p)
     add_fold_to_argument(p)
+    common.add_drops_fit_argument(p)
     p.set_defaults(run=run)
 
 
@@ -32,8 +33,9 @@ def run(args) -> int:
     formats = parse_formats(args.format)
     outdir = Path(args.output)  # an empty -o is refused by the CLI, never read as "."
     design = common.load(args)
-    written, notes = build(design, outdir, protect=common.inputs(args, design), progress=common.progress,
-                           formats=formats, fold_to=args.fold_to, dxf_version=args.dxf_version)
+    fitted, fit = common.drops_fit(args, design)
+    written, notes = build(fitted, outdir, protect=common.inputs(args, design), progress=common.progress,
+                           formats=formats, fold_to=args.fold_to, dxf_version=args.dxf_version, drops_fit=fit)
     for path in written:
         print(path)
     for note in notes:

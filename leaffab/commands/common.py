@@ -73,6 +73,21 @@ def add_ball_mass_argument(parser) -> None:
     parser.add_argument("--ball-mass", type=float, metavar="G", help="ball mass (g); default: the design's [ball] mass_g")
 
 
+def add_drops_fit_argument(parser) -> None:
+    """``--drops-fit FIT.json`` of the commands that use a drops fit (docs/model.md §10)."""
+    parser.add_argument("--drops-fit", metavar="FIT.json", help="use the values 'leaffab drops fit' fitted to your "
+                        "drops in place of the design keys they name; default: the design's [dynamics] drops_fit")
+
+
+def drops_fit(args, design):
+    """(the design with the fitted values in place, the fit or None): ``--drops-fit``, else the
+    design's ``[dynamics] drops_fit``."""
+    from leaffab.dropfit.use import fit_for, fitted_design
+
+    fit = fit_for(args, design)
+    return fitted_design(design, fit), fit
+
+
 def add_calibration_arguments(parser) -> None:
     parser.add_argument(
         "--calibration",

@@ -13,6 +13,7 @@ def register(sub) -> None:
     common.add_design_argument(p)
     common.add_calibration_arguments(p)
     common.add_ball_mass_argument(p)
+    common.add_drops_fit_argument(p)
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(run=run)
 
@@ -41,10 +42,15 @@ def summary(pred) -> str:
 def run(args) -> int:
     from leaffab.prediction.threshold import predict
 
-    design = common.load(args)
+    design, fit = common.drops_fit(args, common.load(args))
     pred = predict(design, common.calibration(args, design), ball_mass_g=args.ball_mass)
     if args.json:
-        common.print_json(pred.to_json_dict())
+        doc = pred.to_json_dict()
+        if fit is not None:
+            doc["drops_fit"] = fit.label_json()
+        common.print_json(doc)
     else:
         print(summary(pred))
+        if fit is not None:
+            print(f"  drops fit         {fit.summary()}")
     return 0

@@ -13,6 +13,7 @@ def register(sub) -> None:
     common.add_calibration_arguments(p)
     p.add_argument("--drops", metavar="FILE.csv", help="drop-test results, columns height_mm (mm), outcome "
                    "(no_trigger, grasp or trigger_no_hold)")
+    common.add_drops_fit_argument(p)
     p.add_argument("--window", action="store_true", help="add the simulated capture window (leaffab window; "
                    "about 10 s) to the report and its E_Gap map")
     p.add_argument("-o", "--output", required=True, metavar="REPORT.html", help="report file to write")
@@ -27,7 +28,8 @@ def run(args) -> int:
     from leaffab.report.document import make_report
 
     out = common.require_suffix(args.output, (".html", ".htm"), "-o")
-    design = common.load(args)
+    loaded = common.load(args)
+    design, fit = common.drops_fit(args, loaded)
     drops = read_drops(args.drops) if args.drops else ()
     values, result = common.calibration_inputs(args, design)
     window = None
@@ -35,11 +37,11 @@ def run(args) -> int:
         from leaffab.commands.window import window_document
 
         common.progress("report: capture window")
-        window = window_document(design, args)
+        window = window_document(design, args, fit=fit)
     rep = make_report(design, calibration=values, calibration_result=result, drops=drops, drops_path=args.drops,
-                      progress=common.progress, window=window)
+                      progress=common.progress, window=window, drops_fit=fit)
     sidecar = out.with_suffix(".json")
     atomic.write_many({sidecar: (json.dumps(rep.data, indent=1, allow_nan=False) + "\n").encode(),
-                       out: rep.html.encode()}, protect=common.inputs(args, design))
+                       out: rep.html.encode()}, protect=common.inputs(args, loaded))
     print(out)
     return 0

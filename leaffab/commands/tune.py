@@ -17,6 +17,7 @@ def register(sub) -> None:
                         help="a drop height (m) to hold: pick the gap whose simulated capture window (leaffab window) "
                         "holds it with the most margin; runs the window search for the nearest few gaps")
     common.add_calibration_arguments(p)
+    common.add_drops_fit_argument(p)
     p.add_argument("--min-gap", type=float, default=1.0, metavar="MM",
                    help="shortest bridge between cuts to consider (mm, default 1.0)")
     p.add_argument("-o", "--output", metavar="TUNED.toml", help="write the tuned design (TOML)")
@@ -68,24 +69,35 @@ def _run_window(args, design) -> int:
     from leaffab import atomic
     from leaffab.design import dump_design
     from leaffab.design.loader import with_pet_gap
+    from leaffab.dropfit.use import fitted_loss
     from leaffab.dynamics.inputs import calibration_and_loss
     from leaffab.dynamics.tuning import tune_window
 
+    fitted, fit = common.drops_fit(args, design)
     cal, eta, src = calibration_and_loss(args, design)
-    best, tried = tune_window(design, args.target_window, cal, loss_factor=eta, loss_source=src,
+    eta, src = fitted_loss(fit, eta, src)
+    best, tried = tune_window(fitted, args.target_window, cal, loss_factor=eta, loss_source=src,
                               min_gap_mm=args.min_gap, progress=common.progress)
     if args.output:
-        tuned = replace(with_pet_gap(design, best.gap_mm), name=f"{design.name}-tuned",
+        # the tuned design names the fit it was tuned with, rather than holding its values as its own
+        base = design if fit is None else replace(design, dynamics=replace(design.dynamics,
+                                                                           drops_fit=fit.path.resolve()))
+        tuned = replace(with_pet_gap(base, best.gap_mm), name=f"{design.name}-tuned",
                         description=f"{design.name} with [pet] gap_mm tuned to hold a {args.target_window:g} m drop")
-        atomic.write_text(args.output, dump_design(tuned), protect=common.inputs(args))
+        atomic.write_text(args.output, dump_design(tuned), protect=common.inputs(args, design))
     if args.json:
-        common.print_json({"target_window_m": args.target_window, "best": best.to_json_dict(),
-                           "tried": [t.to_json_dict() for t in tried]})
+        doc = {"target_window_m": args.target_window, "best": best.to_json_dict(),
+               "tried": [t.to_json_dict() for t in tried]}
+        if fit is not None:
+            doc["drops_fit"] = fit.label_json()
+        common.print_json(doc)
         return 0
 
     def mm(v):
         return "none" if v is None else f"{v * 1000:.1f} mm"
 
+    if fit is not None:
+        print(f"{design.name}: windows with the drops fit: {fit.summary()}")
     verdict = "holds" if best.margin > 0 else "comes nearest to holding (no gap tried holds it)"
     print(f"{design.name}: gap {best.gap_mm:g} mm {verdict} a {args.target_window * 1000:.0f} mm drop with the most "
           f"margin (window {mm(best.h_trigger_m)} .. {mm(best.h_escape_m)})")

@@ -13,16 +13,19 @@ def register(sub) -> None:
     common.add_design_argument(p)
     common.add_calibration_arguments(p)
     common.add_ball_mass_argument(p)
+    common.add_drops_fit_argument(p)
     p.add_argument("--no-sensitivity", action="store_true",
                    help="skip the sensitivity runs (about two thirds of the time); 'sensitivity' is then []")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(run=run)
 
 
-def window_document(design, args=None, *, sensitivity: bool = True) -> dict:
-    """The ``leaffab window --json`` object (keys fixed by the README's CLI reference, plus context keys)."""
+def window_document(design, args=None, *, sensitivity: bool = True, fit=None) -> dict:
+    """The ``leaffab window --json`` object (keys fixed by the README's CLI reference, plus context keys).
+    ``fit``: the drops fit whose values ``design`` holds (its loss factor overrides the calibration's)."""
     from dataclasses import replace
 
+    from leaffab.dropfit.use import fitted_loss
     from leaffab.dynamics.inputs import build_model
     from leaffab.dynamics.model import drop_model
     from leaffab.dynamics.window import capture_window, margin_height
@@ -30,6 +33,9 @@ def window_document(design, args=None, *, sensitivity: bool = True) -> dict:
     from leaffab.prediction.threshold import predict
 
     model, cal, eta, src = build_model(args, design)
+    eta_fit, src_fit = fitted_loss(fit, model.loss_factor, model.loss_source)
+    if eta_fit != model.loss_factor:
+        model = replace(model, loss_factor=eta_fit, loss_source=src_fit)
     w = capture_window(model)
 
     def build(**kw):
@@ -55,6 +61,7 @@ def window_document(design, args=None, *, sensitivity: bool = True) -> dict:
         "leaf_mass_g": model.tables.mass_kg * 1000,
         "ball_mass_g": model.ball_mass_kg * 1000,
         "design": design.name,
+        **({} if fit is None else {"drops_fit": fit.label_json()}),
     }
 
 
@@ -71,14 +78,18 @@ def summary(doc: dict) -> str:
         f"{doc['loss_factor']:.3g} ({doc['loss_factor_source']})",
         "  sweep             " + ", ".join(f"{r['height_m'] * 1000:.0f}:{r['outcome']}" for r in doc["sweep"]),
     ]
+    if "drops_fit" in doc:
+        lines.append("  drops fit         " + ", ".join(f"{k} = {v['value']:.4g} (default {v['default']:.4g})"
+                                                        for k, v in doc["drops_fit"]["params"].items())
+                     + f" from {doc['drops_fit']['file']}")
     for r in doc["sensitivity"]:
         lines.append(f"  {r['input']:<17} {r['change']}: h_trigger {mm(r['h_trigger_m'])}, h_escape {mm(r['h_escape_m'])}")
     return "\n".join(lines)
 
 
 def run(args) -> int:
-    design = common.load(args)
-    doc = window_document(design, args, sensitivity=not args.no_sensitivity)
+    design, fit = common.drops_fit(args, common.load(args))
+    doc = window_document(design, args, sensitivity=not args.no_sensitivity, fit=fit)
     if args.json:
         common.print_json(doc)
     else:

@@ -317,6 +317,12 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
                                    "without case, like file names on macOS and Windows)")
 
     dynamics = DynamicsSpec(**simple("dynamics"))
+    if dynamics.drops_fit is not None:
+        if not dynamics.drops_fit.strip():
+            raise LeaffabError(f"{where}: [dynamics] drops_fit: expected a file path, got an empty string")
+        fit_path = Path(dynamics.drops_fit)
+        base = source.parent if source is not None else Path.cwd()
+        dynamics = replace(dynamics, drops_fit=fit_path if fit_path.is_absolute() else (base / fit_path).resolve())
 
     calibration = None
     s, t, w = table("calibration")
@@ -385,8 +391,11 @@ def dump_design(design: Design, *, relative_to: Path | None = None) -> str:
                    "clearance_mm": pet.clearance_mm, "strip_width_mm": pet.strip_width_mm})
     emit("[ball]", {"mass_g": design.ball.mass_g, "radius_mm": design.ball.radius_mm,
                     "restitution": design.ball.restitution})
-    if design.dynamics.loss_factor is not None:
-        emit("[dynamics]", {"loss_factor": design.dynamics.loss_factor})
+    if design.dynamics.loss_factor is not None or design.dynamics.drops_fit is not None:
+        fit_path = design.dynamics.drops_fit
+        if fit_path is not None and relative_to is not None and Path(fit_path).is_absolute():
+            fit_path = Path(os.path.relpath(fit_path, Path(relative_to).resolve())).as_posix()
+        emit("[dynamics]", {"loss_factor": design.dynamics.loss_factor, "drops_fit": fit_path})
     f = design.fabrication
     emit("[fabrication]", {"kerf_mm": f.kerf_mm, "sheet_mm": list(f.sheet_mm), "fold_margin_deg": f.fold_margin_deg,
                            "adhesive_inset_mm": f.adhesive_inset_mm, "pin_diameter_mm": f.pin_diameter_mm,

@@ -100,6 +100,8 @@ class DynamicsSpec:
     """``[dynamics]``: losses of the drop simulation; None means "from the calibration, else the guess"."""
 
     loss_factor: float | None = None
+    drops_fit: Path | None = None
+    """FIT.json whose fitted values the commands use (docs/model.md §10); resolved against the design file's folder."""
 
 
 @dataclass(frozen=True)

@@ -219,6 +219,9 @@ SECTIONS: tuple[Section, ...] = (
                 "crease loss factor eta = (W_load - W_unload) / (W_load + W_unload) of a cycle; default: the "
                 "value `calibrate` fitted (CAL.json `loss_factor`), else 0.1 (a GUESS)", minimum=0.0,
                 maximum=1.0, maximum_exclusive=True),
+            Key("drops_fit", "str", None, "",
+                "FIT.json of `leaffab drops fit` whose fitted values `window`, `predict`, `tune`, `build` and `report` "
+                "use in place of the keys they name (docs/model.md §10); relative to the design file"),
         ),
     ),
     Section(

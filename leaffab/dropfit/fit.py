@@ -8,10 +8,10 @@ maximum (the others and s maximised out). An input is ``identifiable`` when its 
 than 1.92 somewhere in its plausible range, i.e. when the drops exclude part of the range at 95 %; a
 flat profile means they cannot tell its values apart.
 
-The window ends are interpolated over theta (:mod:`leaffab.dropfit.table`); with one input the nodes
-are refined where the fit needs them (inside its 95 % set and at the maximum) until the interpolated
-ends agree with newly simulated ones to within max(1 mm, s / 10), and the largest difference of the
-last round is reported.
+The window ends are interpolated over theta (:mod:`leaffab.dropfit.table`); with one input the node
+intervals that hold the 95 % set or the maximum are halved until the interpolated ends agree with
+the newly simulated ones to within max(1 mm, s / 10) (at most 10 more nodes), and the largest
+difference of the last round is reported.
 """
 
 from __future__ import annotations
@@ -302,10 +302,11 @@ def fit(source, data: DropData, params: tuple[Param, ...], defaults: dict[str, f
             grid = np.array([v for v, _ in fits[0].profile])
             prof = np.array([lp for _, lp in fits[0].profile])
             wanted = np.concatenate([grid[prof >= ll_hat - CHI2_1_95 / 2.0 - 1.0], theta_hat])
+            if not fits[0].identifiable:
+                break  # a flat profile: the ends do not decide anything, so their accuracy does not matter
+            # midpoints of node intervals only (never theta_hat itself): the nodes stay on one dyadic
+            # grid over the range, so fits of other drops of the same model reuse them
             new = refine_axis(table.axes[0], wanted, min_width=p.width / 256, limit=REFINE_PER_ROUND)
-            near = np.min(np.abs(table.axes[0] - theta_hat[0]))
-            if near > p.width / 512 and all(abs(n - theta_hat[0]) > p.width / 512 for n in new):
-                new = [float(theta_hat[0])] + new[: REFINE_PER_ROUND - 1]
             new = new[: max(0, REFINE_MAX_NODES - added)]
             if not new:
                 break
@@ -340,8 +341,8 @@ def _impossible(table, data, params) -> str:
 
 
 CONTRADICTION_SCATTERS = 3.0
-"""Two drops out of order by more than this many fitted scatters are named in a warning (the model
-puts the chance of such a pair near the same end below 2 %); closer pairs are what the scatter is."""
+"""Two drops out of order by more than this many fitted scatters contradict the model (it puts the
+chance of such a pair near one end below 2 %); closer pairs are what the scatter is."""
 
 
 def out_of_order(data: DropData) -> list[tuple[float, int, int]]:
@@ -358,17 +359,30 @@ def out_of_order(data: DropData) -> list[tuple[float, int, int]]:
     return sorted(found, key=lambda f: (-f[0], f[1], f[2]))
 
 
-def _contradictions(data: DropData, s_hat: float) -> list[str]:
-    big = [f for f in out_of_order(data) if f[0] > CONTRADICTION_SCATTERS * s_hat]
-    out = []
-    for gap, i, j in big[:3]:
-        out.append(f"line {data.lines[i]}: {data.outcomes[i]} at {data.h_mm[i]:g} mm lies {gap:g} mm below line "
-                   f"{data.lines[j]}: {data.outcomes[j]} at {data.h_mm[j]:g} mm with the same ball, "
-                   f"{gap / s_hat:.1f} times the fitted scatter: the drops contradict the model there")
-    if len(big) > 3:
-        out.append(f"... and {len(big) - 3} more pairs of drops out of order by more than "
-                   f"{CONTRADICTION_SCATTERS:g} scatters")
-    return out
+def _contradictions(data: DropData, s_hat: float, t_mm, e_mm) -> list[str]:
+    """One warning naming the drops most out of order, if any are: a grasp below a no_trigger, an
+    escape below a grasp or a no_trigger, with the same ball. The gap is judged against the scatter
+    that the other drops give (at the fitted ends), since a large contradiction inflates the scatter
+    fitted to all of them; against the fitted scatter when the others show none."""
+    from leaffab.dropfit.likelihood import SCATTER_MAX_MM, SCATTER_MIN_MM, max_over_scatter
+
+    pairs = out_of_order(data)
+    if not pairs:
+        return []
+    gap, i, j = pairs[0]
+    rest = np.setdiff1d(np.arange(data.n), [i, j])
+    s_ref = s_hat
+    if len(rest) >= 3:
+        s_ref = float(max_over_scatter(data.codes[rest], data.h_mm[rest], t_mm[None, rest], e_mm[None, rest],
+                                       SCATTER_MIN_MM, SCATTER_MAX_MM)[1][0])
+        if s_ref <= SCATTER_MIN_MM * 1.001:  # the others are perfectly separated: they show no scatter
+            s_ref = s_hat
+    verdict = ("they contradict the model" if gap > CONTRADICTION_SCATTERS * s_ref else
+               "within what the scatter explains")
+    more = f" ({len(pairs)} such pairs in all)" if len(pairs) > 1 else ""
+    return [f"drops out of order with the height{more}: line {data.lines[i]}: {data.outcomes[i]} at {data.h_mm[i]:g} mm "
+            f"lies {gap:g} mm below line {data.lines[j]}: {data.outcomes[j]} at {data.h_mm[j]:g} mm with the same ball, "
+            f"{gap / s_ref:.1f} times the scatter {s_ref:.0f} mm: {verdict}"]
 
 
 def jumps(table: EndsTable, ball_index: int, s_mm: float) -> list[tuple[str, float, float, float, float]]:
@@ -380,7 +394,8 @@ def jumps(table: EndsTable, ball_index: int, s_mm: float) -> list[tuple[str, flo
     t, e = table.ends_mm(x[:, None])
     out = []
     for name, h in (("h_trigger", t[ball_index]), ("h_escape", e[ball_index])):
-        d = np.diff(h)
+        with np.errstate(invalid="ignore"):
+            d = np.diff(h)
         w = np.diff(x)
         ok = np.isfinite(d)
         if ok.sum() < 2:
@@ -418,8 +433,8 @@ def _warnings(fits, s_hat, s_int, lik, theta_hat, data, check) -> list[str]:
     if s_hat >= SCATTER_MAX_MM * 0.999:
         out.append(f"the fitted scatter is at its ceiling ({SCATTER_MAX_MM:g} mm): the drops say almost nothing "
                    "about where the ends are")
-    out += _contradictions(data, s_hat)
     t, e = lik.ends(theta_hat[None, :])
+    out += _contradictions(data, s_hat, t[0], e[0])
     P = probabilities(data.h_mm, t[0], e[0], s_hat)
     p_obs = P[np.arange(data.n), data.codes]
     for i in np.flatnonzero(p_obs < OUTLIER_P)[:3]:

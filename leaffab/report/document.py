@@ -280,7 +280,8 @@ def _tuning_section(design, calibration) -> tuple[H.Section, list]:
     return H.Section("tuning", "PET gap tuning", body), data
 
 
-def _provenance_section(design, calibration, calibration_result, drops_path, versions_: dict) -> tuple[H.Section, list]:
+def _provenance_section(design, calibration, calibration_result, drops_path, versions_: dict,
+                        drops_fit_path=None) -> tuple[H.Section, list]:
     inputs = []
     if design.source is not None:
         inputs.append({"role": "design", "file": str(design.source), "sha256": _sha256(design.source)})
@@ -291,13 +292,16 @@ def _provenance_section(design, calibration, calibration_result, drops_path, ver
         inputs.append({"role": "calibration", "file": calibration.source, "sha256": None})
     if drops_path:
         inputs.append({"role": "drop tests", "file": str(drops_path), "sha256": _sha256(drops_path)})
+    if drops_fit_path is not None:
+        inputs.append({"role": "drops fit", "file": str(drops_fit_path), "sha256": _sha256(drops_fit_path)})
     body = H.table(["input", "file", "sha256"], [[i["role"], i["file"], i["sha256"] or "—"] for i in inputs])
     body += H.table(["software", "version"], [[k, v or "not installed"] for k, v in versions_.items()])
     return H.Section("provenance", "Versions and inputs", body), inputs
 
 
 def make_report(design: Design, *, calibration=None, calibration_result=None, drops=(), drops_path=None,
-                fabrication=None, progress=lambda msg: None, window: dict | None = None) -> ReportResult:
+                fabrication=None, progress=lambda msg: None, window: dict | None = None,
+                drops_fit=None) -> ReportResult:
     """Build the report for ``design``.
 
     Parameters
@@ -316,6 +320,9 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
     window
         The ``leaffab window --json`` document, or None to leave the capture window out (it takes
         seconds; ``report --window`` asks for it, ``build`` does not).
+    drops_fit
+        A :class:`~leaffab.dropfit.use.DropsFit` whose values ``design`` already holds: adds its
+        section (docs/model.md §10) and labels the report's results as using it.
 
     A design that is not bistable has no threshold: the report says so and leaves out the
     threshold, E_Gap and tuning sections.
@@ -366,8 +373,16 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
             progress("report: tuning")
             section, data["tuning"] = _tuning_section(design, calibration)
             sections.append(section)
+    if drops_fit is not None:
+        from leaffab.report.drops_section import drops_fit_section
+
+        progress("report: drops fit")
+        sections.append(drops_fit_section(drops_fit))
+        data["drops_fit"] = drops_fit.label_json()
+        headline += f" Drop-model inputs {H.esc(drops_fit.summary())}."
     sections.append(H.Section("assembly", "Assembly", H.markdown_lite(assembly_markdown(fab))))
-    section, data["inputs"] = _provenance_section(design, calibration, calibration_result, drops_path, data["versions"])
+    section, data["inputs"] = _provenance_section(design, calibration, calibration_result, drops_path, data["versions"],
+                                                  None if drops_fit is None else drops_fit.path)
     sections.append(section)
 
     p = design.pattern

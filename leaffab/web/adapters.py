@@ -41,6 +41,10 @@ def design_from_document(doc: dict, store: Store):
     if not isinstance(doc, dict) or not isinstance(doc.get("design"), dict):
         raise LeaffabError("expected a JSON object with a 'design' table")
     data = dict(doc["design"])
+    dyn = data.get("dynamics")
+    if isinstance(dyn, dict) and dyn.get("drops_fit") is not None:
+        raise LeaffabError("[dynamics] drops_fit: the page cannot use a drops fit (the server opens no file named "
+                           "by the page); leave it empty and pass the fit to leaffab build --drops-fit")
     entry = None
     cal = data.get("calibration")
     if isinstance(cal, dict):
@@ -243,6 +247,10 @@ def zip_folder(folder: Path) -> bytes:
 def document_of_design(design) -> dict:
     """The page's design table for ``design``: every value written out, as ``dump_design`` does."""
     doc = tomllib.loads(design_toml(design))
+    if "drops_fit" in doc.get("dynamics", {}):  # a file on this machine: the page cannot send it back
+        del doc["dynamics"]["drops_fit"]
+        if not doc["dynamics"]:
+            del doc["dynamics"]
     if design.calibration is not None:
         doc["calibration"]["data"] = safe_name(Path(design.calibration.data).name)
     return doc
