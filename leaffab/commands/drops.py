@@ -153,6 +153,13 @@ def run_fit(args) -> int:
     if args.output:
         common.require_suffix(args.output, (".json",), "-o")
     design, inputs, drops = _inputs(args)
+    if args.output:  # refused now, not after a minute of simulation (atomic.write_text checks it again)
+        from pathlib import Path
+
+        from leaffab.errors import LeaffabError
+
+        if any(Path(args.output).resolve() == Path(p).resolve() for p in common.inputs(args, design)):
+            raise LeaffabError(f"{args.output}: refusing to overwrite an input file; choose another output path")
     bar = _Progress(sys.stderr.isatty() and not args.quiet)
     try:
         doc = fit_document(inputs, drops, param_names=tuple(args.param or ()), jobs=_jobs(args),

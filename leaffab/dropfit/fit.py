@@ -16,6 +16,7 @@ difference of the last round is reported.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -32,6 +33,9 @@ CHI2_1_95 = 3.841458820694124
 DENSE = 801
 """Values of a single input on which its profile is evaluated before the maximum and the interval
 ends are located by root finding."""
+DENSE_GRID = {2: 101, 3: 31}
+"""Values per input of the tensor grid on which the profile of several inputs is evaluated; their
+intervals' ends are interpolated linearly between its values (to 1 % and 3 % of the range)."""
 REFINE_ROUNDS = 5
 REFINE_PER_ROUND = 3
 REFINE_MAX_NODES = 10
@@ -124,14 +128,16 @@ def _maximise(lik: Likelihood, params, starts, fixed: dict[int, float] | None = 
     return best
 
 
-def _profile_fn(lik, params, theta_hat):
-    """v -> profile log-likelihood of input j at value v (the others maximised, from the fit)."""
+def _profile_fn(lik, params, theta_hat, profiles=None):
+    """(j, v) -> profile log-likelihood of input j at value v: exact for one input (s maximised
+    out), linear between the dense-grid profile's values for several."""
     k = len(params)
 
     def fn(j, v):
         if k == 1:
             return float(lik.profile(np.array([[v]]))[0][0])
-        return _maximise(lik, params, [theta_hat], fixed={j: v})[0]
+        grid, prof = profiles[j]
+        return float(np.interp(v, grid, np.where(np.isfinite(prof), prof, -1e300)))
 
     return fn
 
@@ -189,25 +195,30 @@ def _fit_on_table(table, data, params, defaults, *, dense: int = DENSE):
         ll_hat = float(ll)
         profiles = [(grid, prof)]
     else:
-        nodes = np.array(table.nodes())
-        prof_nodes, _ = lik.profile(nodes)
-        if not np.any(np.isfinite(prof_nodes)):
+        # several inputs: the profile on a dense tensor grid, maximised over the other axes for each
+        # input's profile; the maximum itself refined by L-BFGS-B from the best grid point
+        n = DENSE_GRID[k]
+        axes = [np.linspace(p.lo, p.hi, n) for p in params]
+        pts = np.array(list(itertools.product(*axes)))
+        prof_all, _ = lik.profile(pts)
+        prof_all = np.where(np.isfinite(prof_all), prof_all, -np.inf)
+        if not np.any(np.isfinite(prof_all)):
             return None
-        order = np.argsort(-np.where(np.isfinite(prof_nodes), prof_nodes, -np.inf))[:3]
-        ll_hat, theta_hat = _maximise(lik, params, [nodes[o] for o in order])
+        cube = prof_all.reshape((n,) * k)
+        best = int(np.argmax(prof_all))
+        ll_hat, theta_hat = _maximise(lik, params, [pts[best]])
+        if ll_hat < prof_all[best]:
+            ll_hat, theta_hat = float(prof_all[best]), pts[best]
         profiles = []
-        fn_k = _profile_fn(lik, params, theta_hat)
-        for j, p in enumerate(params):
-            grid = np.unique(np.concatenate([np.linspace(p.lo, p.hi, 25), [theta_hat[j]]]))
-            profiles.append((grid, np.array([fn_k(j, v) for v in grid])))
-        best = max(float(np.nanmax(pr)) for _, pr in profiles)
-        if best > ll_hat + 1e-9:  # a profile found a higher maximum than the starts did
-            j = int(np.argmax([np.nanmax(pr) for _, pr in profiles]))
-            grid, pr = profiles[j]
-            ll_hat, theta_hat = _maximise(lik, params, [theta_hat], fixed={j: float(grid[int(np.nanargmax(pr))])})
-            ll_hat, theta_hat = _maximise(lik, params, [theta_hat])
+        for j in range(k):
+            others = tuple(a for a in range(k) if a != j)
+            pr = cube.max(axis=others)
+            grid = axes[j]
+            # the refined maximum is a point of input j's profile too
+            at = int(np.searchsorted(grid, theta_hat[j]))
+            profiles.append((np.insert(grid, at, theta_hat[j]), np.insert(pr, at, ll_hat)))
     s_hat = float(lik.profile(theta_hat[None, :])[1][0])
-    fn = _profile_fn(lik, params, theta_hat)
+    fn = _profile_fn(lik, params, theta_hat, profiles)
     fits = []
     for j, p in enumerate(params):
         grid, prof = profiles[j]
@@ -230,17 +241,10 @@ def _scatter_interval(lik, params, theta_hat, ll_hat) -> tuple[float, float]:
         th = np.linspace(p.lo, p.hi, 201)[:, None]
         prof = np.array([np.max(lik.at(np.vstack([th, theta_hat[None, :]]), s)) for s in s_grid])
     else:
-        prof = []
-        for s in s_grid:
-            from scipy.optimize import minimize
-
-            def neg(u, s=s):
-                v = lik.at(_from_unit(params, u)[None, :], s)[0]
-                return 1e300 if not np.isfinite(v) else -float(v)
-
-            r = minimize(neg, _unit(params, theta_hat), method="L-BFGS-B", bounds=[(0, 1)] * len(params))
-            prof.append(-r.fun)
-        prof = np.array(prof)
+        n = DENSE_GRID[len(params)]
+        pts = np.array(list(itertools.product(*[np.linspace(p.lo, p.hi, n) for p in params])))
+        pts = np.vstack([pts, theta_hat[None, :]])
+        prof = np.array([np.max(lik.at(pts, s)) for s in s_grid])
     ok = prof >= ll_hat - CHI2_1_95 / 2.0
     if not ok.any():
         s_hat = float(lik.profile(theta_hat[None, :])[1][0])

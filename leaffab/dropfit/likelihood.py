@@ -22,8 +22,9 @@ SCATTER_MIN_MM = 1.0
 1 mm). Without a floor, drops that are perfectly separated drive s to 0 and the likelihood to a step."""
 SCATTER_MAX_MM = 200.0
 """Largest scatter allowed: a GUESS; drops that scatter by more than 0.2 m say nothing of the ends."""
-GOLDEN_STEPS = 48
-"""Golden-section steps on log s over [ln 1, ln 200]: the bracket shrinks to 2e-10 of its width."""
+GOLDEN_STEPS = 32
+"""Golden-section steps on log s over [ln 1, ln 200]: the bracket shrinks to 2e-7 of its width (s to
+a relative 1e-6, the log-likelihood, flat at its maximum, to far less)."""
 
 
 @dataclass(frozen=True, eq=False)

@@ -66,11 +66,27 @@ def probabilities(h_mm, t_mm, e_mm, s_mm) -> np.ndarray:
 def log_likelihood(codes, h_mm, t_mm, e_mm, s_mm) -> np.ndarray:
     """Sum over drops (the last axis of the broadcast arguments) of log P(observed outcome).
 
-    ``codes`` are 0, 1, 2 (no_trigger, grasp, trigger_no_hold); ``t_mm``, ``e_mm`` are each drop's
-    window ends (its own ball's), ``s_mm`` the scatter (broadcast; e.g. shape (..., 1))."""
-    lp = log_probabilities(h_mm, t_mm, e_mm, s_mm)
-    codes = np.broadcast_to(np.asarray(codes, int), lp.shape[:-1])
-    return np.take_along_axis(lp, codes[..., None], axis=-1)[..., 0].sum(axis=-1)
+    ``codes`` are 0, 1, 2 (no_trigger, grasp, trigger_no_hold), one per drop; ``t_mm``, ``e_mm`` are
+    each drop's window ends (its own ball's), ``s_mm`` the scatter (broadcast; e.g. shape (..., 1)).
+    Only the observed outcome's probability is computed for each drop."""
+    codes = np.asarray(codes, int)
+    h, t, e, s = np.broadcast_arrays(*(np.asarray(x, float) for x in (h_mm, t_mm, e_mm, s_mm)))
+    total = np.zeros(h.shape[:-1])
+    with np.errstate(invalid="ignore"):
+        for code in (0, 1, 2):
+            idx = np.flatnonzero(codes == code)
+            if not idx.size:
+                continue
+            hh, tt, ss = h[..., idx], t[..., idx], s[..., idx]
+            ee = np.maximum(e[..., idx], tt)
+            zt = np.where(np.isposinf(tt), np.inf, (tt - hh) / ss)
+            if code == 0:
+                lp = _log_ndtr(zt)
+            else:
+                ze = np.where(np.isposinf(ee), np.inf, (ee - hh) / ss)
+                lp = _log_ndtr(-ze) if code == 2 else log_phi_diff(ze, zt)
+            total = total + lp.sum(axis=-1)
+    return total
 
 
 def end_derivatives(h_mm, t_mm, e_mm, s_mm) -> tuple[np.ndarray, np.ndarray]:

@@ -14,6 +14,7 @@ processes when asked.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 import os
@@ -129,30 +130,40 @@ class EndsTable:
     ue: np.ndarray
     limit_m: np.ndarray
 
-    def _interp(self, values: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    @functools.cached_property
+    def _interpolants(self) -> dict:
+        """One interpolant per (end, ball), built once."""
         from scipy.interpolate import PchipInterpolator, RegularGridInterpolator
 
+        out = {}
+        for which, values in (("t", self.ut), ("e", self.ue)):
+            for b in range(len(self.balls)):
+                if len(self.axes) == 1:
+                    x = self.axes[0]
+                    out[which, b] = (lambda th, v=float(values[b][0]): np.full(len(th), v)) if len(x) == 1 else \
+                        PchipInterpolator(x, values[b], extrapolate=True)
+                else:
+                    # cubic (a tensor spline, fast) rather than pchip, whose grid version costs ~0.2 ms a point
+                    method = "cubic" if all(len(a) >= 4 for a in self.axes) else "linear"
+                    out[which, b] = RegularGridInterpolator(self.axes, values[b], method=method)
+        return out
+
+    def _interp(self, which: str, theta: np.ndarray) -> np.ndarray:
         theta = np.atleast_2d(np.asarray(theta, float))
+        lo = np.array([a[0] for a in self.axes])
+        hi = np.array([a[-1] for a in self.axes])
+        theta = np.clip(theta, lo, hi)
         out = np.empty((len(self.balls), theta.shape[0]))
         for b in range(len(self.balls)):
-            if len(self.axes) == 1:
-                x = self.axes[0]
-                if len(x) == 1:
-                    out[b] = values[b][0]
-                    continue
-                out[b] = PchipInterpolator(x, values[b], extrapolate=True)(np.clip(theta[:, 0], x[0], x[-1]))
-            else:
-                method = "pchip" if all(len(a) >= 4 for a in self.axes) else "linear"
-                lo = np.array([a[0] for a in self.axes])
-                hi = np.array([a[-1] for a in self.axes])
-                out[b] = RegularGridInterpolator(self.axes, values[b], method=method)(np.clip(theta, lo, hi))
+            f = self._interpolants[which, b]
+            out[b] = f(theta[:, 0]) if len(self.axes) == 1 else f(theta)
         return np.maximum(out, 0.0)
 
     def ends_mm(self, theta) -> tuple[np.ndarray, np.ndarray]:
         """(h_trigger, h_escape) in mm, shape (balls, points), at each row of ``theta`` (points, k);
         inf where there is none. An escape end below the trigger end is raised to it."""
-        t = _height_mm(self._interp(self.ut, theta))
-        e = _height_mm(self._interp(self.ue, theta))
+        t = _height_mm(self._interp("t", theta))
+        e = _height_mm(self._interp("e", theta))
         return t, np.maximum(e, t)
 
     def limit_mm(self, ball_index: int = 0) -> float:

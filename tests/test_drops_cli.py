@@ -1,0 +1,310 @@
+"""``leaffab drops fit`` / ``drops next`` on the simulated drop model, their contract, bad input,
+and the loop closed through window, predict, tune, build and report (docs/model.md §10).
+
+One fit of synthetic drops (made from the model's own window at a known loss factor) is shared by
+the tests that use a FIT.json.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from leaffab.resources import template_path
+
+from _drops import around_both_ends, synthetic_outcomes, write_drops
+
+PROTOTYPE = template_path("paper-prototype")
+TRUTH = 0.45
+
+
+@pytest.fixture(scope="module")
+def truth_window(prototype):
+    from leaffab.dynamics.model import drop_model
+    from leaffab.dynamics.window import capture_window
+    from leaffab.prediction.calibrated import design_calibration, from_cal_json
+
+    result = design_calibration(prototype)
+    cal = from_cal_json(result.to_json_dict(), where="bundled")
+    w = capture_window(replace(drop_model(prototype, cal, loss_factor=result.loss.value), loss_factor=TRUTH))
+    return w.h_trigger_m * 1000.0, w.h_escape_m * 1000.0
+
+
+@pytest.fixture(scope="module")
+def fitted(tmp_path_factory, truth_window):
+    """(folder, DROPS.csv, FIT.json, stdout JSON, stderr) of one ``drops fit`` (the input chosen by
+    the fit itself)."""
+    from leaffab.cli import main
+
+    d = tmp_path_factory.mktemp("fit")
+    t, e = truth_window
+    heights = around_both_ends(t, e, seed=7)
+    drops = write_drops(d / "drops.csv", heights, synthetic_outcomes(heights, t, e, 15.0, seed=7))
+    out = d / "fit.json"
+    buf_out, buf_err = io.StringIO(), io.StringIO()
+    import contextlib
+
+    with contextlib.redirect_stdout(buf_out), contextlib.redirect_stderr(buf_err):
+        code = main(["drops", "fit", str(PROTOTYPE), str(drops), "-o", str(out), "--json", "--jobs", "1"])
+    assert code == 0, buf_err.getvalue()
+    return d, drops, out, json.loads(buf_out.getvalue()), buf_err.getvalue()
+
+
+def test_drops_fit_json_and_the_fit_file_hold_the_contract(fitted):
+    _, _, out, doc, err = fitted
+    assert json.loads(out.read_text()) == doc
+    p = doc["params"]["dynamics.loss_factor"]  # named by the design key it stands for
+    lo, hi = p["interval"]
+    assert lo <= p["value"] <= hi and lo <= TRUTH <= hi
+    assert p["default"] == pytest.approx(0.2806, abs=1e-3)  # the bundled calibration's loss factor
+    assert doc["identifiable"] == {"dynamics.loss_factor": True}
+    assert 5 < doc["scatter_mm"] < 40 and doc["n_drops"] == 30
+    assert doc["log_likelihood"] < 0
+    w = doc["window"]
+    for end in ("h_trigger", "h_escape"):
+        a, b = w[f"{end}_band_m"]
+        assert a <= w[f"{end}_m"] <= b
+    assert doc["drops"]["synthetic"] and "SYNTHETIC" in doc["label"]
+    assert err == ""  # no progress bar when stderr is not a terminal
+
+
+def test_the_fitted_window_is_the_simulated_window_at_the_fitted_value(prototype, fitted):
+    from leaffab.dynamics.model import drop_model
+    from leaffab.dynamics.window import capture_window
+    from leaffab.prediction.calibrated import design_calibration, from_cal_json
+
+    doc = fitted[3]
+    result = design_calibration(prototype)
+    cal = from_cal_json(result.to_json_dict(), where="bundled")
+    v = doc["params"]["dynamics.loss_factor"]["value"]
+    w = capture_window(replace(drop_model(prototype, cal, loss_factor=result.loss.value), loss_factor=v))
+    assert doc["window"]["h_trigger_m"] == w.h_trigger_m and doc["window"]["h_escape_m"] == w.h_escape_m
+
+
+def test_window_with_the_fit_and_a_design_key_naming_it_give_the_fitted_window(fitted, run_cli, tmp_path):
+    d, _, out, doc, _ = fitted
+    code, stdout, err = run_cli("window", PROTOTYPE, "--drops-fit", out, "--json", "--no-sensitivity")
+    assert code == 0, err
+    w = json.loads(stdout)
+    assert (w["h_trigger_m"], w["h_escape_m"]) == (doc["window"]["h_trigger_m"], doc["window"]["h_escape_m"])
+    assert w["loss_factor"] == doc["params"]["dynamics.loss_factor"]["value"]
+    assert "fitted to drops" in w["loss_factor_source"] and w["drops_fit"]["file"] == str(out)
+    # the same through [dynamics] drops_fit, relative to the design file
+    text = PROTOTYPE.read_text().replace('data = "../calibration/', f'data = "{PROTOTYPE.parent.parent}/calibration/')
+    text = text.replace("[ball]", '[dynamics]\ndrops_fit = "fit.json"\n\n[ball]', 1)
+    design = d / "with-fit.toml"
+    design.write_text(text)
+    code, stdout, err = run_cli("window", design, "--json", "--no-sensitivity")
+    assert code == 0, err
+    assert json.loads(stdout)["h_escape_m"] == doc["window"]["h_escape_m"]
+
+
+def test_predict_and_tune_label_what_they_took_from_the_fit(fitted, run_cli, tmp_path):
+    _, _, out, doc, _ = fitted
+    code, stdout, err = run_cli("predict", PROTOTYPE, "--drops-fit", out, "--json")
+    assert code == 0, err
+    label = json.loads(stdout)["drops_fit"]
+    assert label["params"]["dynamics.loss_factor"]["value"] == doc["params"]["dynamics.loss_factor"]["value"]
+    assert "fitted to the user's drops" in label["label"]
+    tuned = tmp_path / "tuned.toml"
+    code, stdout, err = run_cli("tune", PROTOTYPE, "--target-window", "0.7", "--drops-fit", out, "--json", "-o", tuned)
+    assert code == 0, err
+    t = json.loads(stdout)
+    assert t["drops_fit"]["file"] == str(out)
+    # the tuned design names the fit rather than holding its values as its own
+    from leaffab.design import load_design
+
+    assert load_design(tuned).dynamics.drops_fit == out.resolve()
+    assert load_design(tuned).dynamics.loss_factor is None
+
+
+def test_the_report_shows_the_drops_the_fitted_probabilities_and_fitted_against_default(fitted, run_cli, tmp_path):
+    _, _, out, doc, _ = fitted
+    html = tmp_path / "r.html"
+    code, _, err = run_cli("report", PROTOTYPE, "--drops-fit", out, "-o", html)
+    assert code == 0, err
+    text = html.read_text()
+    section = text.split('id="drops-fit"', 1)[1]
+    assert "Learning from drops" in text and "SYNTHETIC" in section
+    assert "Probability of each outcome over the drop height" in section and "data:image/svg+xml;base64," in section
+    v, default = doc["params"]["dynamics.loss_factor"]["value"], doc["params"]["dynamics.loss_factor"]["default"]
+    assert f"{v:.4g}" in section and f"{default:.4g}" in section
+    side = json.loads(html.with_suffix(".json").read_text())
+    assert side["drops_fit"]["params"]["dynamics.loss_factor"]["value"] == v
+    assert any(i["role"] == "drops fit" for i in side["inputs"])
+
+
+def test_build_with_a_design_key_naming_the_fit_labels_prediction_and_report(fitted, run_cli):
+    d, _, out, doc, _ = fitted
+    text = PROTOTYPE.read_text().replace('data = "../calibration/', f'data = "{PROTOTYPE.parent.parent}/calibration/')
+    design = d / "build-with-fit.toml"
+    design.write_text(text.replace("[ball]", '[dynamics]\ndrops_fit = "fit.json"\n\n[ball]', 1))
+    code, _, err = run_cli("build", design, "-o", d / "out")
+    assert code == 0, err
+    pred = json.loads((d / "out" / "prediction.json").read_text())
+    assert pred["drops_fit"]["params"]["dynamics.loss_factor"]["value"] == doc["params"]["dynamics.loss_factor"]["value"]
+    assert 'id="drops-fit"' in (d / "out" / "report.html").read_text()
+
+
+def test_drops_next_gives_a_height_and_its_reason_reusing_the_fits_table(fitted, run_cli):
+    _, drops, out, doc, _ = fitted
+    code, stdout, err = run_cli("drops", "next", PROTOTYPE, drops, "--drops-fit", out, "--json")
+    assert code == 0, err
+    nxt = json.loads(stdout)
+    lo, hi = nxt["heights_searched_mm"]
+    assert lo <= nxt["next_height_mm"] <= hi and "posterior" in nxt["reason"]
+    assert nxt["windows_simulated"] == 0 and nxt["table_reused_from_fit"]
+    # the most informative drop lies where the outcome is uncertain: near one of the fitted ends
+    ends = [doc["window"]["h_trigger_m"] * 1000, doc["window"]["h_escape_m"] * 1000]
+    assert min(abs(nxt["next_height_mm"] - e) for e in ends) < 3 * doc["scatter_mm"]
+
+
+def test_the_same_fit_on_two_processes_writes_the_same_bytes(fitted, run_cli):
+    d, drops, out, _, _ = fitted
+    again = d / "fit-2jobs.json"
+    code, _, err = run_cli("drops", "fit", PROTOTYPE, drops, "-o", again, "--jobs", "2", "--quiet")
+    assert code == 0, err
+    assert again.read_bytes() == out.read_bytes()
+
+
+def test_without_param_the_fit_chooses_the_input_the_drops_inform_most(fitted):
+    doc = fitted[3]
+    sel = doc["selection"]
+    scores = {k: v["range_in_standard_errors"] for k, v in sel["scores"].items()}
+    assert set(scores) == {"ball.restitution", "dynamics.loss_factor"}
+    assert sel["chosen"] == max(scores, key=scores.get) == next(iter(doc["params"]))
+    assert sel["chosen"] in sel["reason"] and "standard errors" in sel["reason"]
+    # the drops were made by changing the loss factor, which moves both ends far more than the
+    # restitution over its range (README, window sensitivity)
+    assert sel["chosen"] == "dynamics.loss_factor"
+
+
+# ------------------------------------------------------------------------------------------------
+# Bad input: one line, exit 2, before any simulation
+
+
+@pytest.mark.parametrize("text, needle", [
+    ("height,outcome\n300,none\n400,held\n500,held\n", "no column 'height_mm'"),
+    ("height_mm,outcome\n300,none\n400,maybe\n500,held\n", "line 3: outcome 'maybe'"),
+    ("height_mm,outcome\n300,none\ninf,held\n500,held\n", "line 3: height_mm must be a finite height > 0 mm"),
+    ("height_mm,outcome\n300,none\n-400,held\n500,held\n", "line 3: height_mm must be a finite height > 0 mm"),
+    ("height_mm,outcome\n300,none\n400,held\n", "only 2 drop(s); at least 3 are needed"),
+])
+@pytest.mark.parametrize("verb", ["fit", "next"])
+def test_bad_drop_files_are_one_line_and_exit_2(tmp_path, run_cli, text, needle, verb):
+    p = tmp_path / "drops.csv"
+    p.write_text(text)
+    code, out, err = run_cli("drops", verb, PROTOTYPE, p)
+    assert code == 2 and out == ""
+    assert err.startswith("leaffab: error: ") and needle in err and err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--param", "ball.colour"], "--param ball.colour: not a drop-model input"),
+    (["--param", "ball.restitution", "ball.restitution"], "named twice"),
+    (["-o", "fit.txt"], "expected a file ending in .json"),
+    (["--jobs", "0"], "--jobs: must be a whole number from 1 to 64"),
+])
+def test_bad_options_of_drops_fit_are_one_line_and_exit_2(tmp_path, run_cli, args, needle):
+    p = tmp_path / "drops.csv"
+    p.write_text("height_mm,outcome\n300,none\n400,held\n500,held\n")
+    code, _, err = run_cli("drops", "fit", PROTOTYPE, p, *args)
+    assert code == 2 and needle in err and err.count("\n") == 1, err
+
+
+def test_drops_fit_never_writes_onto_its_input(tmp_path, run_cli):
+    p = tmp_path / "drops.json"
+    p.write_text("height_mm,outcome\n300,none\n400,held\n500,held\n")
+    before = p.read_bytes()
+    code, _, err = run_cli("drops", "fit", PROTOTYPE, p, "--param", "ball.restitution", "-o", p, "--jobs", "1")
+    assert code == 2 and "refusing to overwrite an input file" in err
+    assert p.read_bytes() == before
+
+
+def test_drops_without_a_subcommand_and_a_bad_fit_file_are_one_line_errors(tmp_path, run_cli):
+    code, _, err = run_cli("drops")
+    assert code == 2 and "give a subcommand, fit or next" in err
+    bad = tmp_path / "fit.json"
+    bad.write_text('{"kind": "something else"}')
+    code, _, err = run_cli("window", PROTOTYPE, "--drops-fit", bad)
+    assert code == 2 and "not a leaffab drops fit" in err and err.count("\n") == 1
+    bad.write_text('{"kind": "leaffab drops fit", "params": {"ball.restitution": {"value": 3, "default": 0.5, '
+                   '"interval": [0, 1]}}}')
+    code, _, err = run_cli("predict", PROTOTYPE, "--drops-fit", bad)
+    assert code == 2 and "params.ball.restitution.value 3" in err
+
+
+def test_a_design_key_naming_a_missing_fit_names_the_design_and_key(tmp_path, run_cli, write_design):
+    design = write_design("""
+        [pattern]
+        n_cell = 5
+        L1_mm = 70.0
+        L2_mm = 30.0
+
+        [dynamics]
+        drops_fit = "nofit.json"
+    """)
+    code, _, err = run_cli("predict", design)
+    assert code == 2 and "[dynamics] drops_fit" in err and "nofit.json does not exist" in err
+
+
+# ------------------------------------------------------------------------------------------------
+# The design key, the web page and the progress bar
+
+
+def test_the_drops_fit_key_is_relative_to_the_design_file_and_written_back_so(tmp_path, write_design):
+    from leaffab.design import dump_design, load_design
+
+    design = load_design(write_design("""
+        [pattern]
+        n_cell = 5
+        L1_mm = 70.0
+        L2_mm = 30.0
+
+        [dynamics]
+        drops_fit = "fits/fit.json"
+    """))
+    assert design.dynamics.drops_fit == (tmp_path / "fits" / "fit.json").resolve()
+    assert 'drops_fit = "fits/fit.json"' in dump_design(design, relative_to=tmp_path)
+    again = tmp_path / "again.toml"
+    again.write_text(dump_design(design))
+    assert load_design(again).dynamics == design.dynamics
+
+
+def test_the_web_page_neither_sends_nor_accepts_a_drops_fit_path(prototype):
+    from leaffab.errors import LeaffabError
+    from leaffab.web.adapters import design_from_document, document_of_design
+    from leaffab.web.store import Store
+
+    with_fit = replace(prototype, calibration=None, dynamics=replace(prototype.dynamics, drops_fit=Path("/x/fit.json")))
+    doc = document_of_design(with_fit)
+    assert "drops_fit" not in doc.get("dynamics", {})
+    doc["dynamics"] = {"drops_fit": "/etc/passwd"}
+    with pytest.raises(LeaffabError, match="drops_fit: the page cannot use a drops fit"):
+        design_from_document({"design": doc}, Store())
+
+
+def test_the_progress_bar_shows_on_a_terminal_and_not_with_quiet(monkeypatch):
+    from leaffab.commands.drops import _Progress
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    term = Terminal()
+    monkeypatch.setattr("sys.stderr", term)
+    bar = _Progress(True)
+    bar.message("simulating the window on 7 values")
+    for i in range(8):
+        bar.windows(i, 7)
+    assert "simulating the window on 7 values" in term.getvalue() and "7/7" in term.getvalue()
+    quiet = Terminal()
+    monkeypatch.setattr("sys.stderr", quiet)
+    bar = _Progress(False)
+    bar.windows(0, 3)
+    bar.windows(3, 3)
+    assert quiet.getvalue() == ""
