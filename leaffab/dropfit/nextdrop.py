@@ -85,7 +85,9 @@ def next_drop(lik: Likelihood, params, ball) -> NextDrop:
     _, ve = _moments(wt, xe)
     live = wt > 1e-6 * wt.max()
     lo = max(1.0, 0.8 * float(np.min(xt[live])))
-    hi = 1.2 * float(np.max(xe[live]))
+    # up to beyond the highest end found; an escape beyond the search limit sets no upper height
+    found = np.concatenate([t[live][np.isfinite(t[live])], e[live][np.isfinite(e[live])]])
+    hi = 1.2 * float(np.max(found)) if found.size else 2.0 * lo
     step = max(1.0, math.ceil((hi - lo) / HEIGHT_POINTS))
     heights = np.arange(math.floor(lo), math.ceil(hi) + step, step)
     sel = live  # theta points carrying weight; the rest change no sum
