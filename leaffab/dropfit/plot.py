@@ -28,7 +28,7 @@ def probability_figure(doc: dict, *, title: str) -> bytes:
     hi = max(heights + ends) + 4 * s
     h = np.linspace(lo, hi, 600)
     P = probabilities(h, t, e, s)
-    fig = new_figure((6.6, 4.0))
+    fig = new_figure((7.8, 4.0))
     ax = fig.subplots()
     for k, (name, (color, marker, label)) in enumerate(_STYLE.items()):
         ax.plot(h, P[:, k], color=color, lw=1.8, label=f"P({label}) at the fit")

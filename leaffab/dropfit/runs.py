@@ -119,6 +119,7 @@ def fit_document(inputs: ModelInputs, di: DropsInput, *, param_names=(), jobs: i
                         f"({main.ends.escape_limit_m * 1000:.0f} mm): h_escape is null (taken as infinite in the fit)")
     if di.synthetic:
         warnings.insert(0, "the drop-test file says its data are SYNTHETIC: these fitted values describe no real leaf")
+    pairs = out_of_order(data)
     doc = {
         "kind": FIT_KIND,
         "label": LABEL + ("; SYNTHETIC drops" if di.synthetic else ""),
@@ -135,8 +136,8 @@ def fit_document(inputs: ModelInputs, di: DropsInput, *, param_names=(), jobs: i
         "window": main.to_json_dict(),
         "windows_by_ball": [w.to_json_dict() for w in windows] if len(windows) > 1 else [],
         "warnings": warnings,
-        "out_of_order": [{"lower_line": data.lines[i], "higher_line": data.lines[j], "gap_mm": g}
-                         for g, i, j in out_of_order(data)],
+        "out_of_order": {"pairs": len(pairs), "largest": [
+            {"lower_line": data.lines[i], "higher_line": data.lines[j], "gap_mm": g} for g, i, j in pairs[:20]]},
         "selection": choice.to_json_dict() if choice is not None else {"chosen": "given with --param"},
         "method": METHOD,
         "interval_method": INTERVAL_METHOD,
@@ -178,9 +179,11 @@ def next_document(inputs: ModelInputs, di: DropsInput, *, param_names=(), fit_do
     else:
         params, choice, anchors = _choose_params(source, data, design, param_names, progress)
         choice_note = "chosen as drops fit chooses them" if choice is not None else "given with --param"
-    if reuse is None:
+    if reuse is None:  # the nodes drops fit starts from (its default and, if it chose, the choice's values)
         anchors_ = {} if fit_doc is not None else anchors
-        axes = [initial_axis(p.lo, p.hi, points=grid_points_per_axis(len(params)), anchors=anchors_.get(p.name, ()))
+        defaults = current_values(inputs, design_ball(design), [p.name for p in params])
+        axes = [initial_axis(p.lo, p.hi, points=grid_points_per_axis(len(params)),
+                             anchors=[defaults[p.name], *anchors_.get(p.name, ())])
                 if len(params) == 1 else np.linspace(p.lo, p.hi, grid_points_per_axis(len(params))) for p in params]
         progress("simulating the window over the inputs' ranges")
         reuse = tabulate(source, tuple(p.name for p in params), axes, tuple(dict.fromkeys(data.balls + (ball,))))

@@ -74,6 +74,10 @@ def choose(source, data, design_ball, *, candidates: tuple[Param, ...] = PARAMS)
         tasks += [(ball, {p.name: lo}), (ball, {p.name: hi})]
     ends = source.many(tasks)
     base = ends[0]
+    memo = getattr(source, "memo", None)
+    if memo is not None:  # a candidate at its current value is the model as it is: the same window
+        for p in candidates:
+            memo.setdefault(source.key(ball, {p.name: defaults[p.name]}), base)
     mine = data.ball_index == data.balls.index(ball)
     h = data.h_mm[mine]
     t0, e0 = _mm(base.h_trigger_m), _mm(base.h_escape_m)

@@ -57,6 +57,7 @@ class WindowSource:
     jobs: int = 1
     progress: object = None
     memo: dict = field(default_factory=dict)
+    runs: int = 0
 
     @staticmethod
     def key(ball: Ball, values: dict[str, float]) -> tuple:
@@ -64,13 +65,15 @@ class WindowSource:
 
     @property
     def simulated(self) -> int:
-        return len(self.memo)
+        """Windows simulated so far by this source."""
+        return self.runs
 
     def many(self, tasks) -> list[Ends]:
         """Ends for each (ball, values) of ``tasks``, simulating only those not seen before."""
         keys = [self.key(b, v) for b, v in tasks]
         todo = list(dict.fromkeys(k for k in keys if k not in self.memo))
         total = len(todo)
+        self.runs += total
         if todo:
             if self.progress:
                 self.progress(0, total)
@@ -88,7 +91,7 @@ class WindowSource:
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
         debug = bool(os.environ.get("LEAFFAB_DEBUG"))
-        ctx = multiprocessing.get_context("forkserver")
+        ctx = multiprocessing.get_context("spawn")  # direct children: their CPU time is accounted, no fork of a threaded process
         pool = ProcessPoolExecutor(max_workers=min(self.jobs, len(todo)), mp_context=ctx,
                                    initializer=_init_worker, initargs=(debug,))
         try:

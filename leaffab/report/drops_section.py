@@ -51,8 +51,9 @@ def drops_fit_section(fit) -> H.Section:
                      "dashed lines the window's ends, grey their bands.")
     if doc["warnings"]:
         body += "<ul>" + "".join(f"<li>{H.esc(t)}</li>" for t in doc["warnings"]) + "</ul>"
-    body += H.table(["line", "height", "outcome", "ball"],
-                    [[r["line"], f"{r['height_mm']:g} mm", r["outcome"],
-                      "design's" if r["ball_mass_g"] is None and r["ball_radius_mm"] is None else
-                      f"{r['ball_mass_g'] or '-'} g, {r['ball_radius_mm'] or '-'} mm"] for r in doc["drops"]["rows"]])
+    rows = [[r["line"], f"{r['height_mm']:g} mm", r["outcome"],
+             "design's" if r["ball_mass_g"] is None and r["ball_radius_mm"] is None else
+             f"{r['ball_mass_g'] or '-'} g, {r['ball_radius_mm'] or '-'} mm"] for r in doc["drops"]["rows"]]
+    body += (f"<details><summary>The {doc['n_drops']} drops fitted</summary>"
+             + H.table(["line", "height", "outcome", "ball"], rows) + "</details>")
     return H.Section("drops-fit", "Learning from drops", body)
