@@ -3,7 +3,7 @@
 ``pattern.fold`` / ``pattern.svg`` (crease pattern), ``<layer>.dxf`` / ``<layer>.svg`` for every
 layer with ``manifest.json`` and ``assembly.md`` (cut files), ``calibration.json`` /
 ``calibration.svg`` (when the design has a ``[calibration]`` section), ``prediction.json`` (when the
-design is bistable, so that a drop can trigger it), and
+design is bistable, so that a drop can trigger it: h* and the capture window of docs/model.md §9), and
 ``report.html`` with its sidecar ``report.json``.
 
 All outputs are rendered in memory first and then published as one set by
@@ -31,7 +31,7 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
 
     ``formats`` and ``dxf_version`` are those of ``leaffab cut``; ``fold_to`` that of ``leaffab
     pattern`` (None: the closed stable state); ``drops_fit`` the drops fit whose values ``design``
-    holds (docs/model.md §10), labelled in prediction.json and shown in the report."""
+    holds (docs/model.md §10), used by the window, labelled in prediction.json and shown in the report."""
     from leaffab.exports.fold_target import chosen_fold_target, target_fold_json
     from leaffab.fabrication.cutset import cut_outputs, fabricate
     from leaffab.pattern import pattern_for
@@ -72,16 +72,24 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
         notes.append("no [calibration] section: the PET creases use the design's own stiffness and rest angle")
 
     progress("prediction")
+    window = None
     try:
-        pred = predict(design, values).to_json_dict()
+        pred = predict(design, values)
+        from leaffab.dropfit.use import fitted_drop_inputs
+        from leaffab.dynamics.answer import answer_keys, inputs_from_design, report_window
+
+        progress("capture window (drop model)")
+        window = report_window(design, fitted_drop_inputs(inputs_from_design(design, values, result), drops_fit),
+                               progress=progress)
+        prediction = {**pred.to_json_dict(), **answer_keys(window)}
         if drops_fit is not None:
-            pred["drops_fit"] = drops_fit.label_json()
-        outputs["prediction.json"] = _json(pred)
+            prediction["drops_fit"] = drops_fit.label_json()
+        outputs["prediction.json"] = _json(prediction)
     except NotBistableError as exc:
         notes.append(f"no prediction.json: {exc}")
     progress("report")
     rep = make_report(design, calibration=values, calibration_result=result, fabrication=fab, progress=progress,
-                      drops_fit=drops_fit)
+                      window=window, drops_fit=drops_fit)
     outputs["report.html"] = rep.html.encode()
     outputs["report.json"] = _json(rep.data)
     return outputs, notes

@@ -23,6 +23,13 @@ def around_both_ends(t_mm, e_mm, *, n_per_end=15, half_width_mm=45.0, seed=0):
     return np.round(np.concatenate([t_mm + grid + jitter[0], e_mm + grid + jitter[1]]))
 
 
+def around_trigger(t_mm, *, n=30, half_width_mm=45.0, seed=0):
+    """Heights spread evenly (then jittered) over t +- w, rounded to whole mm."""
+    rng = np.random.default_rng(20_000 + seed)
+    grid = np.linspace(-half_width_mm, half_width_mm, n)
+    return np.round(t_mm + grid + rng.uniform(-0.5, 0.5, n) * (grid[1] - grid[0]))
+
+
 def write_drops(path, heights_mm, outcomes, *, synthetic=True, balls=None):
     lines = ["# SYNTHETIC drops made by the leaffab tests"] if synthetic else []
     if balls is None:

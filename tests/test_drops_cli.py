@@ -16,10 +16,10 @@ import pytest
 
 from leaffab.resources import template_path
 
-from _drops import around_both_ends, synthetic_outcomes, write_drops
+from _drops import around_trigger, synthetic_outcomes, write_drops
 
 PROTOTYPE = template_path("paper-prototype")
-TRUTH = 0.45
+TRUTH = 0.15
 
 
 @pytest.fixture(scope="module")
@@ -30,8 +30,9 @@ def truth_window(prototype):
 
     result = design_calibration(prototype)
     cal = from_cal_json(result.to_json_dict(), where="bundled")
-    w = capture_window(replace(drop_model(prototype, cal, loss_factor=result.loss.value), loss_factor=TRUTH))
-    return w.h_trigger_m * 1000.0, w.h_escape_m * 1000.0
+    w = capture_window(drop_model(prototype, cal, loss_factor=TRUTH))
+    assert w.h_escape_m is None  # the prototype holds the ball up to the search limit: h_trigger is its end
+    return w.h_trigger_m * 1000.0
 
 
 @pytest.fixture(scope="module")
@@ -41,9 +42,9 @@ def fitted(tmp_path_factory, truth_window):
     from leaffab.cli import main
 
     d = tmp_path_factory.mktemp("fit")
-    t, e = truth_window
-    heights = around_both_ends(t, e, seed=7)
-    drops = write_drops(d / "drops.csv", heights, synthetic_outcomes(heights, t, e, 15.0, seed=7))
+    t = truth_window
+    heights = around_trigger(t, seed=7)
+    drops = write_drops(d / "drops.csv", heights, synthetic_outcomes(heights, t, float("inf"), 15.0, seed=7))
     out = d / "fit.json"
     buf_out, buf_err = io.StringIO(), io.StringIO()
     import contextlib
@@ -65,10 +66,12 @@ def test_drops_fit_json_and_the_fit_file_hold_the_contract(fitted):
     assert 5 < doc["scatter_mm"] < 40 and doc["n_drops"] == 30
     assert doc["log_likelihood"] < 0
     w = doc["window"]
-    for end in ("h_trigger", "h_escape"):
-        a, b = w[f"{end}_band_m"]
-        assert a <= w[f"{end}_m"] <= b
-    assert doc["drops"]["synthetic"] and "SYNTHETIC" in doc["label"]
+    a, b = w["h_trigger_band_m"]
+    assert a <= w["h_trigger_m"] <= b
+    # no escape below the search limit, at the fit and anywhere in its 95 % region
+    assert w["h_escape_m"] is None and w["h_escape_band_m"] is None and w["escape_search_limit_m"] > 1.0
+    assert any("no escape below its search limit" in x for x in doc["warnings"])
+    assert doc["drops"]["synthetic"] and "SYNTHETIC" in doc["label"] and doc["calibration_synthetic"]
     assert err == ""  # no progress bar when stderr is not a terminal
 
 
@@ -81,13 +84,13 @@ def test_the_fitted_window_is_the_simulated_window_at_the_fitted_value(prototype
     result = design_calibration(prototype)
     cal = from_cal_json(result.to_json_dict(), where="bundled")
     v = doc["params"]["dynamics.loss_factor"]["value"]
-    w = capture_window(replace(drop_model(prototype, cal, loss_factor=result.loss.value), loss_factor=v))
+    w = capture_window(drop_model(prototype, cal, loss_factor=v))
     assert doc["window"]["h_trigger_m"] == w.h_trigger_m and doc["window"]["h_escape_m"] == w.h_escape_m
 
 
 def test_window_with_the_fit_and_a_design_key_naming_it_give_the_fitted_window(fitted, run_cli, tmp_path):
     d, _, out, doc, _ = fitted
-    code, stdout, err = run_cli("window", PROTOTYPE, "--drops-fit", out, "--json", "--no-sensitivity")
+    code, stdout, err = run_cli("window", PROTOTYPE, "--drops-fit", out, "--json")
     assert code == 0, err
     w = json.loads(stdout)
     assert (w["h_trigger_m"], w["h_escape_m"]) == (doc["window"]["h_trigger_m"], doc["window"]["h_escape_m"])
@@ -95,12 +98,12 @@ def test_window_with_the_fit_and_a_design_key_naming_it_give_the_fitted_window(f
     assert "fitted to drops" in w["loss_factor_source"] and w["drops_fit"]["file"] == str(out)
     # the same through [dynamics] drops_fit, relative to the design file
     text = PROTOTYPE.read_text().replace('data = "../calibration/', f'data = "{PROTOTYPE.parent.parent}/calibration/')
-    text = text.replace("[ball]", '[dynamics]\ndrops_fit = "fit.json"\n\n[ball]', 1)
+    text = text.replace("[dynamics]", '[dynamics]\ndrops_fit = "fit.json"', 1)
     design = d / "with-fit.toml"
     design.write_text(text)
-    code, stdout, err = run_cli("window", design, "--json", "--no-sensitivity")
+    code, stdout, err = run_cli("window", design, "--json")
     assert code == 0, err
-    assert json.loads(stdout)["h_escape_m"] == doc["window"]["h_escape_m"]
+    assert json.loads(stdout)["h_trigger_m"] == doc["window"]["h_trigger_m"]
 
 
 def test_predict_and_tune_label_what_they_took_from_the_fit(fitted, run_cli, tmp_path):
@@ -142,7 +145,7 @@ def test_build_with_a_design_key_naming_the_fit_labels_prediction_and_report(fit
     d, _, out, doc, _ = fitted
     text = PROTOTYPE.read_text().replace('data = "../calibration/', f'data = "{PROTOTYPE.parent.parent}/calibration/')
     design = d / "build-with-fit.toml"
-    design.write_text(text.replace("[ball]", '[dynamics]\ndrops_fit = "fit.json"\n\n[ball]', 1))
+    design.write_text(text.replace("[dynamics]", '[dynamics]\ndrops_fit = "fit.json"', 1))
     code, _, err = run_cli("build", design, "-o", d / "out")
     assert code == 0, err
     pred = json.loads((d / "out" / "prediction.json").read_text())
@@ -158,9 +161,8 @@ def test_drops_next_gives_a_height_and_its_reason_reusing_the_fits_table(fitted,
     lo, hi = nxt["heights_searched_mm"]
     assert lo <= nxt["next_height_mm"] <= hi and "posterior" in nxt["reason"]
     assert nxt["windows_simulated"] == 0 and nxt["table_reused_from_fit"]
-    # the most informative drop lies where the outcome is uncertain: near one of the fitted ends
-    ends = [doc["window"]["h_trigger_m"] * 1000, doc["window"]["h_escape_m"] * 1000]
-    assert min(abs(nxt["next_height_mm"] - e) for e in ends) < 3 * doc["scatter_mm"]
+    # the most informative drop lies where the outcome is uncertain: near the fitted trigger end
+    assert abs(nxt["next_height_mm"] - doc["window"]["h_trigger_m"] * 1000) < 3 * doc["scatter_mm"]
 
 
 def test_the_same_fit_on_two_processes_writes_the_same_bytes(fitted, run_cli):
@@ -175,11 +177,12 @@ def test_without_param_the_fit_chooses_the_input_the_drops_inform_most(fitted):
     doc = fitted[3]
     sel = doc["selection"]
     scores = {k: v["range_in_standard_errors"] for k, v in sel["scores"].items()}
-    assert set(scores) == {"ball.restitution", "dynamics.loss_factor"}
+    assert set(scores) == {"ball.restitution", "dynamics.loss_factor", "ball.modulus_MPa", "dynamics.plate_friction",
+                           "dynamics.plate_restitution"}
     assert sel["chosen"] == max(scores, key=scores.get) == next(iter(doc["params"]))
     assert sel["chosen"] in sel["reason"] and "standard errors" in sel["reason"]
-    # the drops were made by changing the loss factor, which moves both ends far more than the
-    # restitution over its range (README, window sensitivity)
+    # the drops were made by changing the loss factor, which moves h_trigger most over its range
+    # (457 to 408 mm; the restitution 408 to 437 mm, the tip friction 410 to 434 mm)
     assert sel["chosen"] == "dynamics.loss_factor"
 
 

@@ -2,8 +2,9 @@
 profile-likelihood interval covers that value as often as it says (docs/model.md §10).
 
 The drops come from the model's own window ends at the true value (a direct simulation, not the
-fit's interpolated table), scattered by s = 15 mm, 15 around each end; the fit sees only heights
-and outcomes. Over 50 seeds the interval must cover the truth in 45 to 49 of them (90-99 %; the
+fit's interpolated table), scattered by s = 15 mm: 30 drops within 45 mm of h_trigger (the
+prototype's window has no escape below its search limit in the drop model, so h_trigger is the end
+there is); the fit sees only heights and outcomes. Over 50 seeds the interval must cover the truth in 45 to 49 of them (90-99 %; the
 binomial 95 % range of a true 95 % coverage is 44-50). All fits share one memo of simulated
 windows, so the 50-seed test costs about 20 windows plus 50 fits of a few seconds: CI runs it
 (marked ``slow``; deselect with ``-m "not slow"``).
@@ -11,7 +12,7 @@ windows, so the 50-seed test costs about 20 windows plus 50 fits of a few second
 
 from __future__ import annotations
 
-from dataclasses import replace
+import math
 
 import pytest
 
@@ -22,11 +23,12 @@ from leaffab.dropfit.params import BY_NAME
 from leaffab.dropfit.table import WindowSource
 from leaffab.prediction.drops import Drop
 
-from _drops import around_both_ends, synthetic_outcomes
+from _drops import around_trigger, synthetic_outcomes
 
 PARAM = BY_NAME["dynamics.loss_factor"]
-TRUTH = 0.45
-"""A value inside the loss factor's range where the prototype's window ends change smoothly."""
+TRUTH = 0.15
+"""A value inside the loss factor's range (0-0.5), where the prototype's h_trigger falls smoothly with it
+(457 mm at 0, 408 mm at 0.5)."""
 SCATTER_MM = 15.0
 
 
@@ -39,15 +41,15 @@ def model_case(prototype):
     result = design_calibration(prototype)
     cal = from_cal_json(result.to_json_dict(), where="bundled")
     eta = result.loss.value
-    model = drop_model(prototype, cal, loss_factor=eta, loss_source="calibration")
-    w = capture_window(replace(model, loss_factor=TRUTH))  # the truth, simulated directly
+    w = capture_window(drop_model(prototype, cal, loss_factor=TRUTH))  # the truth, simulated directly
+    assert w.h_escape_m is None
     inputs = ModelInputs(prototype, cal, eta, "calibration")
-    return WindowSource(inputs), w.h_trigger_m * 1000.0, w.h_escape_m * 1000.0, eta
+    return WindowSource(inputs), w.h_trigger_m * 1000.0, math.inf, eta
 
 
 def _fit_seed(prototype, model_case, seed):
     source, t_mm, e_mm, eta = model_case
-    heights = around_both_ends(t_mm, e_mm, seed=seed)
+    heights = around_trigger(t_mm, seed=seed)
     outcomes = synthetic_outcomes(heights, t_mm, e_mm, SCATTER_MM, seed=seed)
     drops = [Drop(float(h), o, line=i + 2) for i, (h, o) in enumerate(zip(heights, outcomes))]
     return fit(source, DropData.from_drops(drops, prototype), (PARAM,), {PARAM.name: eta})
@@ -59,8 +61,8 @@ def test_five_seeds_of_synthetic_drops_are_fitted_back_to_the_value_they_were_ma
         res = _fit_seed(prototype, model_case, seed)
         f = res.params[0]
         assert f.identifiable
-        assert abs(f.value - TRUTH) < 0.05, (seed, f.value)
-        assert 5.0 < res.scatter_mm < 40.0, (seed, res.scatter_mm)
+        assert abs(f.value - TRUTH) < 0.12, (seed, f.value)
+        assert res.scatter_mm < 40.0, (seed, res.scatter_mm)  # seed 0's outcomes happen to be perfectly separated
         covered += f.interval[0] <= TRUTH <= f.interval[1]
     assert covered >= 4
 

@@ -205,7 +205,19 @@ def test_a_grasp_far_below_a_no_trigger_is_named_as_a_contradiction(prototype):
     text = " ".join(res.warnings)
     # the grasp at 300 mm (line 32) below the no_trigger at 700 mm (line 33)
     assert "line 32: grasp at 300 mm lies 400 mm below line 33: no_trigger at 700 mm with the same ball" in text
+    # the scatter fitted to all drops is inflated by the two wild ones; without them, it is not
     assert "they contradict the model" in text
+
+
+def test_one_wild_drop_is_named_by_its_probability_under_the_other_drops(prototype):
+    src = ClosedForm(lambda v: 450.0 + 200.0 * v, lambda v: 900.0)
+    heights = list(np.linspace(510, 590, 30)) + [300.0]
+    outcomes = synthetic_outcomes(heights[:30], 550.0, 900.0, 10.0, seed=3) + ["grasp"]
+    data = DropData.from_drops(_drops(heights, outcomes), prototype)
+    res = fit(src, data, (THETA,), {THETA.name: 0.5})
+    text = " ".join(res.warnings)
+    assert "line 32: grasp at 300 mm has probability" in text and "under the fit to the other drops" in text
+    assert "it contradicts the model" in text
 
 
 def test_drops_out_of_order_by_less_than_the_scatter_are_named_but_not_called_a_contradiction(prototype):
@@ -216,6 +228,7 @@ def test_drops_out_of_order_by_less_than_the_scatter_are_named_but_not_called_a_
     res = fit(src, data, (THETA,), {THETA.name: 0.5})
     text = " ".join(res.warnings)
     assert "drops out of order with the height" in text and "within what the scatter explains" in text
+    assert "contradicts the model" not in text
 
 
 def test_a_fit_that_wants_a_value_beyond_the_range_warns_that_it_sits_at_the_bound(prototype):

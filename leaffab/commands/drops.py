@@ -91,7 +91,7 @@ def _inputs(args):
 
     from leaffab.dropfit.adapter import ModelInputs
     from leaffab.dropfit.runs import read_drops_input
-    from leaffab.dynamics.inputs import calibration_and_loss
+    from leaffab.dynamics.answer import inputs_from_args
     from leaffab.errors import LeaffabError
 
     if args.jobs is not None and not (1 <= args.jobs <= 64):
@@ -102,8 +102,9 @@ def _inputs(args):
             raise LeaffabError(f"--{flag.replace('_', '-')}: must be > 0, got {v:g}")
     design = common.load(args)
     drops = read_drops_input(args.drops_file)
-    cal, eta, src = calibration_and_loss(args, design)
-    return design, ModelInputs(design, cal, eta, src), drops
+    resolved = inputs_from_args(args, design)  # the calibration and loss factor exactly as window resolves them
+    return design, ModelInputs(design, resolved.calibration, resolved.loss_factor, resolved.loss_source,
+                               resolved.synthetic), drops
 
 
 def _jobs(args) -> int:
@@ -134,8 +135,10 @@ def fit_summary(doc: dict, output: str | None) -> str:
     lines.append(f"  {'scatter s':<22} {doc['scatter_mm']:.1f} mm   95 % interval {s_lo:.1f} .. {s_hi:.1f} mm")
     lines.append(f"  {'log-likelihood':<22} {doc['log_likelihood']:.3f}")
     w = doc["window"]
+    esc = (f"{_mm(w['h_escape_m'])} mm{_band(w['h_escape_band_m'])}" if w["h_escape_m"] is not None else
+           f"none up to {_mm(w['escape_search_limit_m'])} mm")
     lines.append(f"  {'window':<22} h_trigger {_mm(w['h_trigger_m'])} mm{_band(w['h_trigger_band_m'])}, "
-                 f"h_escape {_mm(w['h_escape_m'])} mm{_band(w['h_escape_band_m'])} ({w['ball_mass_g']:g} g ball)")
+                 f"h_escape {esc} ({w['ball_mass_g']:g} g ball)")
     sel = doc["selection"]
     if "reason" in sel:
         lines.append(f"  {'input chosen':<22} {sel['reason']}")

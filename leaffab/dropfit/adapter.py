@@ -42,12 +42,15 @@ class ModelInputs:
     calibration: object = None
     loss_factor: float | None = None
     loss_source: str | None = None
+    calibration_synthetic: bool = False
 
 
 FITTED_LOSS_SOURCE = "fitted to drops"
 
-_MODEL_FIELDS = {"ball.restitution": "restitution", "dynamics.loss_factor": "loss_factor"}
-"""Design keys that only change a field of a built model (no new leaf tables)."""
+MODEL_ATTRIBUTES = {"ball.restitution": "restitution", "ball.modulus_MPa": "modulus_MPa",
+                    "dynamics.plate_friction": "friction", "dynamics.plate_restitution": "plate_restitution",
+                    "dynamics.loss_factor": "loss_factor"}
+"""The attribute of a built drop model that holds the value it uses for each fittable design key."""
 
 
 def design_ball(design) -> Ball:
@@ -66,28 +69,27 @@ def apply_overrides(design, values: dict[str, float]):
     return design
 
 
-@functools.lru_cache(maxsize=16)
-def _base_model(inputs: ModelInputs, ball: Ball, slow: tuple):
-    from leaffab.dynamics.model import drop_model
-
-    design = apply_overrides(inputs.design, dict(slow))
-    design = replace(design, ball=replace(design.ball, radius_mm=ball.radius_mm))
-    return drop_model(design, inputs.calibration, ball_mass_g=ball.mass_g, loss_factor=inputs.loss_factor,
-                      loss_source=inputs.loss_source)
+@functools.lru_cache(maxsize=8)
+def _geometry_cache(design) -> dict:
+    """One cache of the leaf's geometry tables per design (the drop model keys it by ball radius):
+    the fitted keys change no geometry, so every model of a fit shares it."""
+    return {}
 
 
 def model_for(inputs: ModelInputs, ball: Ball, values: dict[str, float] | None = None):
-    """The drop model with ``values`` applied (leaf tables reused when only model fields change)."""
+    """The drop model of ``ball`` with ``values`` (design key -> value) in place of the design's; a
+    fitted ``dynamics.loss_factor`` replaces the calibration's too."""
+    from leaffab.dynamics.model import drop_model
+
     values = dict(values or {})
-    cheap = {k: v for k, v in values.items() if k in _MODEL_FIELDS}
-    slow = tuple(sorted((k, float(v)) for k, v in values.items() if k not in _MODEL_FIELDS))
-    model = _base_model(inputs, ball, slow)
-    if cheap:
-        kw = {_MODEL_FIELDS[k]: float(v) for k, v in cheap.items()}
-        if "loss_factor" in kw:
-            kw["loss_source"] = FITTED_LOSS_SOURCE
-        model = replace(model, **kw)
-    return model
+    design = apply_overrides(inputs.design, values)
+    design = replace(design, ball=replace(design.ball, mass_g=ball.mass_g, radius_mm=ball.radius_mm))
+    if "dynamics.loss_factor" in values:
+        loss, source = float(values["dynamics.loss_factor"]), FITTED_LOSS_SOURCE
+    else:
+        loss, source = inputs.loss_factor, inputs.loss_source
+    return drop_model(design, inputs.calibration, ball_mass_g=ball.mass_g, loss_factor=loss, loss_source=source,
+                      cache=_geometry_cache(inputs.design))
 
 
 def current_values(inputs: ModelInputs, ball: Ball, names) -> dict[str, float]:
@@ -95,8 +97,8 @@ def current_values(inputs: ModelInputs, ball: Ball, names) -> dict[str, float]:
     model = model_for(inputs, ball)
     out = {}
     for name in names:
-        if name in _MODEL_FIELDS:
-            out[name] = float(getattr(model, _MODEL_FIELDS[name]))
+        if name in MODEL_ATTRIBUTES:
+            out[name] = float(getattr(model, MODEL_ATTRIBUTES[name]))
         else:
             section, _, key = name.rpartition(".")
             out[name] = float(getattr(getattr(inputs.design, section), key))

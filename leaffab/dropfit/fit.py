@@ -43,7 +43,8 @@ REFINE_MAX_NODES = 10
 AT_BOUND = 0.005
 """A fitted value within 0.5 % of its range from a bound is 'at the bound'."""
 OUTLIER_P = 1e-3
-"""A drop whose outcome has a probability below this at the fit is named in a warning."""
+"""A drop whose outcome has a probability below this under the fit to the other drops is named in a
+warning."""
 
 
 @dataclass(frozen=True)
@@ -364,29 +365,48 @@ def out_of_order(data: DropData) -> list[tuple[float, int, int]]:
 
 
 def _contradictions(data: DropData, s_hat: float, t_mm, e_mm) -> list[str]:
-    """One warning naming the drops most out of order, if any are: a grasp below a no_trigger, an
-    escape below a grasp or a no_trigger, with the same ball. The gap is judged against the scatter
-    that the other drops give (at the fitted ends), since a large contradiction inflates the scatter
-    fitted to all of them; against the fitted scatter when the others show none."""
+    """The drops that contradict the model. The pair most out of order with the height (a grasp below
+    a no_trigger, an escape below a grasp or a no_trigger, same ball) contradicts it when its gap is
+    more than 3 times the scatter of the other drops and twice that of all (a wild pair inflates the
+    scatter fitted to all drops and would hide behind it; the second condition keeps a pair that is
+    simply the widest of many ordinary ones from being called wild). A drop contradicts it when its
+    outcome has probability < 1e-3 under the scatter of the other drops. The others' scatter is
+    refitted at the fitted ends; when they are perfectly separated, the fitted scatter stands in."""
     from leaffab.dropfit.likelihood import SCATTER_MAX_MM, SCATTER_MIN_MM, max_over_scatter
 
+    def scatter_without(drop_out) -> float:
+        rest = np.flatnonzero(~np.isin(np.arange(data.n), drop_out))
+        if len(rest) < 3:
+            return s_hat
+        s_r = float(max_over_scatter(data.codes[rest], data.h_mm[rest], t_mm[None, rest], e_mm[None, rest],
+                                     SCATTER_MIN_MM, SCATTER_MAX_MM)[1][0])
+        return s_hat if s_r <= SCATTER_MIN_MM * 1.001 else s_r  # the others show no scatter: use the fitted
+
+    out = []
     pairs = out_of_order(data)
-    if not pairs:
-        return []
-    gap, i, j = pairs[0]
-    rest = np.setdiff1d(np.arange(data.n), [i, j])
-    s_ref = s_hat
-    if len(rest) >= 3:
-        s_ref = float(max_over_scatter(data.codes[rest], data.h_mm[rest], t_mm[None, rest], e_mm[None, rest],
-                                       SCATTER_MIN_MM, SCATTER_MAX_MM)[1][0])
-        if s_ref <= SCATTER_MIN_MM * 1.001:  # the others are perfectly separated: they show no scatter
-            s_ref = s_hat
-    verdict = ("they contradict the model" if gap > CONTRADICTION_SCATTERS * s_ref else
-               "within what the scatter explains")
-    more = f" ({len(pairs)} such pairs in all)" if len(pairs) > 1 else ""
-    return [f"drops out of order with the height{more}: line {data.lines[i]}: {data.outcomes[i]} at {data.h_mm[i]:g} mm "
-            f"lies {gap:g} mm below line {data.lines[j]}: {data.outcomes[j]} at {data.h_mm[j]:g} mm with the same ball, "
-            f"{gap / s_ref:.1f} times the scatter {s_ref:.0f} mm: {verdict}"]
+    if pairs:
+        gap, i, j = pairs[0]
+        s_ref = scatter_without([i, j])
+        wild = gap > CONTRADICTION_SCATTERS * s_ref and gap > 2.0 * s_hat
+        verdict = "they contradict the model" if wild else "within what the scatter explains"
+        more = f" ({len(pairs)} such pairs in all)" if len(pairs) > 1 else ""
+        out.append(f"drops out of order with the height{more}: line {data.lines[i]}: {data.outcomes[i]} at "
+                   f"{data.h_mm[i]:g} mm lies {gap:g} mm below line {data.lines[j]}: {data.outcomes[j]} at "
+                   f"{data.h_mm[j]:g} mm with the same ball, {gap / s_ref:.1f} times the scatter of the other drops "
+                   f"({s_ref:.0f} mm; {gap / s_hat:.1f} times that of all): {verdict}")
+    P = probabilities(data.h_mm, t_mm, e_mm, s_hat)
+    p_all = P[np.arange(data.n), data.codes]
+    named = 0
+    for i in np.argsort(p_all, kind="stable"):
+        if p_all[i] >= 0.05 or named >= 3 or data.n < 4:
+            break
+        s_i = scatter_without([i])
+        p_i = float(probabilities(data.h_mm[i], t_mm[i], e_mm[i], s_i)[data.codes[i]])
+        if p_i < OUTLIER_P:
+            named += 1
+            out.append(f"line {data.lines[i]}: {data.outcomes[i]} at {data.h_mm[i]:g} mm has probability {p_i:.1e} "
+                       f"under the fit to the other drops (scatter {s_i:.0f} mm): it contradicts the model")
+    return out
 
 
 def jumps(table: EndsTable, ball_index: int, s_mm: float) -> list[tuple[str, float, float, float, float]]:
@@ -439,11 +459,6 @@ def _warnings(fits, s_hat, s_int, lik, theta_hat, data, check) -> list[str]:
                    "about where the ends are")
     t, e = lik.ends(theta_hat[None, :])
     out += _contradictions(data, s_hat, t[0], e[0])
-    P = probabilities(data.h_mm, t[0], e[0], s_hat)
-    p_obs = P[np.arange(data.n), data.codes]
-    for i in np.flatnonzero(p_obs < OUTLIER_P)[:3]:
-        out.append(f"line {data.lines[i]}: {data.outcomes[i]} at {data.h_mm[i]:g} mm has probability "
-                   f"{p_obs[i]:.1e} under the fit: it contradicts the fitted model")
     if len(fits) == 1:
         lo, hi = fits[0].interval
         found = {j for bi in range(len(lik.table.balls)) for j in jumps(lik.table, bi, s_hat)}

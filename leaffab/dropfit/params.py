@@ -1,8 +1,9 @@
 """The drop-model inputs a fit may choose, each named by the design key it stands for, with the
-plausible range the fit searches (docs/model.md §10).
+plausible range the fit searches (docs/model.md §10): the drop model's own stated range and source
+(docs/model.md §9).
 
-The range bounds the fit and the tabulation of the window ends; its source is stated. An input
-whose value is only known to lie in a range is exactly what drops can pin.
+The range bounds the fit and the tabulation of the window ends. An input whose value is only known
+to lie in a range is exactly what drops can pin.
 """
 
 from __future__ import annotations
@@ -30,15 +31,22 @@ class Param:
         return min(max(float(v), self.lo), self.hi)
 
 
-PARAMS: tuple[Param, ...] = (
-    Param("ball.restitution", "", 0.0, 0.95,
-          "physical bounds of a coefficient of restitution; 1 is left out because a perfectly elastic ball never "
-          "comes to rest in the model, so no outcome is ever decided"),
-    Param("dynamics.loss_factor", "", 0.0, 0.6,
-          "GUESS: from a loss-free crease to about twice the 0.28 of the bundled synthetic cyclic test (thin PET "
-          "films are quoted at a few per cent)"),
-)
-"""Every input ``drops fit --param`` accepts, in the order the default choice lists them."""
+def _from_defaults() -> tuple[Param, ...]:
+    """The drop model's own stated ranges (leaffab/dynamics/defaults.py, docs/model.md §9)."""
+    from leaffab.dynamics import defaults as D
+
+    def p(name, inp):
+        return Param(name, inp.unit, float(inp.low), float(inp.high), ("GUESS: " if inp.guess else "") + inp.source)
+
+    return (p("ball.restitution", D.BALL_RESTITUTION), p("dynamics.loss_factor", D.LOSS_FACTOR_GUESS),
+            p("ball.modulus_MPa", D.BALL_MODULUS), p("dynamics.plate_friction", D.PLATE_FRICTION),
+            p("dynamics.plate_restitution", D.PLATE_RESTITUTION))
+
+
+PARAMS: tuple[Param, ...] = _from_defaults()
+"""Every input ``drops fit --param`` accepts, in the order the default choice lists them: the drop
+model's inputs that only a drop can pin and whose design key holds one value (the layer densities
+are per layer, and the restitution speeds are the definitions of the restitutions, not unknowns)."""
 
 BY_NAME = {p.name: p for p in PARAMS}
 

@@ -119,6 +119,9 @@ def fit_document(inputs: ModelInputs, di: DropsInput, *, param_names=(), jobs: i
                         f"({main.ends.escape_limit_m * 1000:.0f} mm): h_escape is null (taken as infinite in the fit)")
     if di.synthetic:
         warnings.insert(0, "the drop-test file says its data are SYNTHETIC: these fitted values describe no real leaf")
+    if inputs.calibration_synthetic:
+        warnings.append("the calibration comes from SYNTHETIC data: the fitted values make up for its made-up numbers "
+                        "too")
     pairs = out_of_order(data)
     doc = {
         "kind": FIT_KIND,
@@ -148,6 +151,7 @@ def fit_document(inputs: ModelInputs, di: DropsInput, *, param_names=(), jobs: i
         "drops": _drops_json(di),
         "model_inputs": {"calibration": None if inputs.calibration is None else inputs.calibration.to_json_dict(),
                          "loss_factor": inputs.loss_factor, "loss_factor_source": inputs.loss_source},
+        "calibration_synthetic": inputs.calibration_synthetic,
         "fingerprint": fingerprint(inputs, [p.name for p in params]),
         "table": result.table.to_json_dict(),
     }

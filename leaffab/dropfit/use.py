@@ -92,6 +92,32 @@ def fitted_design(design, fit: DropsFit | None):
     return apply_overrides(design, fit.values)
 
 
+MODEL_KEYWORDS = {"ball.restitution": "restitution", "ball.modulus_MPa": "modulus_MPa",
+                  "dynamics.plate_friction": "friction", "dynamics.plate_restitution": "plate_restitution"}
+"""The drop model's keyword (and band input) of each fitted design key other than the loss factor."""
+
+
+def fitted_drop_inputs(inputs, fit: DropsFit | None):
+    """The drop inputs a command resolved (:class:`~leaffab.dynamics.answer.DropInputs`) with the
+    fit's: a fitted loss factor replaces the calibration's (with the fit's interval as its range in
+    the band), and every other fitted input's band range becomes its fitted interval."""
+    from dataclasses import replace
+
+    if fit is None:
+        return inputs
+    kw = {}
+    params = fit.doc["params"]
+    if "dynamics.loss_factor" in fit.values:
+        lo, hi = params["dynamics.loss_factor"]["interval"]
+        kw.update(loss_factor=fit.values["dynamics.loss_factor"], loss_source=f"fitted to drops ({fit.path.name})",
+                  loss_range=(float(lo), float(hi)))
+    ranges = tuple(sorted((MODEL_KEYWORDS[name], (float(params[name]["interval"][0]), float(params[name]["interval"][1])))
+                          for name in fit.values if name in MODEL_KEYWORDS))
+    if ranges:
+        kw["fitted_ranges"] = ranges
+    return replace(inputs, **kw)
+
+
 def fitted_loss(fit: DropsFit | None, loss_factor, loss_source):
     """The loss factor and its source: the fit's when it fitted ``dynamics.loss_factor`` (it then
     overrides the calibration's), else those given."""
