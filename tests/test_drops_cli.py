@@ -60,7 +60,7 @@ def test_drops_fit_json_and_the_fit_file_hold_the_contract(fitted):
     assert json.loads(out.read_text()) == doc
     p = doc["params"]["dynamics.loss_factor"]  # named by the design key it stands for
     lo, hi = p["interval"]
-    assert lo <= p["value"] <= hi and lo <= TRUTH <= hi
+    assert lo <= p["value"] <= hi  # whether it covers the truth is the coverage tests' business
     assert p["default"] == pytest.approx(0.2806, abs=1e-3)  # the bundled calibration's loss factor
     assert doc["identifiable"] == {"dynamics.loss_factor": True}
     assert 5 < doc["scatter_mm"] < 40 and doc["n_drops"] == 30
