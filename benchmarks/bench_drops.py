@@ -1,6 +1,6 @@
 """Time learning from drops (targets: ``leaffab drops fit`` of one input to 30 drops under 30 s on 2
 cores; ``leaffab drops next`` under 10 s), each as a whole process on the prototype with its bundled
-calibration and 30 SYNTHETIC drops made from the model at a known loss factor.
+calibration and 30 SYNTHETIC drops made from the model at a known loss factor (0.15).
 
 Run: python benchmarks/bench_drops.py
 Prints wall time, CPU time (the process and every worker it started) and the machine's load: the
@@ -9,17 +9,17 @@ machine may be shared, so CPU time is the one to compare.
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import replace
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from _drops import around_both_ends, synthetic_outcomes, write_drops  # noqa: E402
+from _drops import around_both_ends, around_trigger, synthetic_outcomes, write_drops  # noqa: E402
 
 from leaffab.design import load_design  # noqa: E402
 from leaffab.resources import template_path  # noqa: E402
@@ -42,10 +42,11 @@ if __name__ == "__main__":
     design = load_design(proto)
     result = design_calibration(design)
     cal = from_cal_json(result.to_json_dict(), where="bundled")
-    w = capture_window(replace(drop_model(design, cal, loss_factor=result.loss.value), loss_factor=0.45))
-    t, e = w.h_trigger_m * 1000, w.h_escape_m * 1000
+    w = capture_window(drop_model(design, cal, loss_factor=0.15))
+    t = w.h_trigger_m * 1000
+    e = math.inf if w.h_escape_m is None else w.h_escape_m * 1000
     folder = Path(tempfile.mkdtemp(prefix="leaffab-bench-drops-"))
-    heights = around_both_ends(t, e, seed=0)
+    heights = around_trigger(t, seed=0) if math.isinf(e) else around_both_ends(t, e, seed=0)
     drops = write_drops(folder / "drops.csv", heights, synthetic_outcomes(heights, t, e, 15.0, seed=0))
     fit = folder / "fit.json"
     print(f"machine: {os.cpu_count()} cores, load average {', '.join(f'{x:.1f}' for x in os.getloadavg())}")

@@ -7,8 +7,8 @@ Two cases, both with SYNTHETIC outcomes drawn from the ordinal probit model of d
    guess that is off by up to 50 mm; no other drop informs it): drops until its posterior standard
    deviation is at most 5 mm, and until its 95 % interval (+-1.96 sd) is at most +-5 mm.
 2. *The prototype with one fitted input* (``dynamics.loss_factor``, the bundled calibration, truth
-   0.45): both ends move with the one input, so every drop informs both; drops until both ends'
-   posterior standard deviations are at most 5 mm.
+   0.15): drops until the posterior standard deviations of its window's ends (h_trigger; h_escape
+   when the model finds one) are at most 5 mm.
 
 Run: python docs/plan_drops.py [--seeds 20]   (a few minutes; prints the table for the README)
 """
@@ -19,7 +19,6 @@ import argparse
 import math
 import statistics
 import sys
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -79,8 +78,8 @@ def run_prototype(seed, design, table, truth_ends, ball):
     rng = np.random.default_rng(1000 + seed)
     t, e = truth_ends
     param = BY_NAME["dynamics.loss_factor"]
-    # three first drops where the unfitted model puts the ends and between them
-    drops = [Drop(h, outcome(rng, h, t, e), line=i + 2) for i, h in enumerate((546.0, 690.0, 827.0))]
+    # three first drops around where the unfitted model puts h_trigger
+    drops = [Drop(h, outcome(rng, h, t, e), line=i + 2) for i, h in enumerate((380.0, 420.0, 460.0))]
     while len(drops) < MAX_DROPS:
         nd = next_drop(Likelihood(table, DropData.from_drops(drops, design)), (param,), ball)
         if max(nd.sd_now_mm) <= 5.0:
@@ -117,16 +116,17 @@ def main():
     result = design_calibration(design)
     cal = from_cal_json(result.to_json_dict(), where="bundled")
     eta = result.loss.value
-    w = capture_window(replace(drop_model(design, cal, loss_factor=eta), loss_factor=0.45))
+    w = capture_window(drop_model(design, cal, loss_factor=0.15))
+    t_true = w.h_trigger_m * 1000
+    e_true = math.inf if w.h_escape_m is None else w.h_escape_m * 1000
     source = WindowSource(ModelInputs(design, cal, eta, "calibration"))
     p = BY_NAME["dynamics.loss_factor"]
     ball = Ball(design.ball.mass_g, design.ball.radius_mm)
     table = tabulate(source, (p.name,), [initial_axis(p.lo, p.hi, points=25, anchors=[eta])], (ball,))
-    proto = [run_prototype(seed, design, table, (w.h_trigger_m * 1000, w.h_escape_m * 1000), ball)
-             for seed in range(args.seeds)]
-    print(f"prototype, dynamics.loss_factor fitted, both ends (truth h_trigger {w.h_trigger_m * 1000:.0f} mm, "
-          f"h_escape {w.h_escape_m * 1000:.0f} mm):")
-    print(f"  drops until both ends' sd <= 5 mm:          {summary(proto)}", flush=True)
+    proto = [run_prototype(seed, design, table, (t_true, e_true), ball) for seed in range(args.seeds)]
+    print(f"prototype, dynamics.loss_factor fitted (truth h_trigger {t_true:.0f} mm, h_escape "
+          f"{'none' if math.isinf(e_true) else f'{e_true:.0f} mm'}):", flush=True)
+    print(f"  drops until the ends' sd <= 5 mm:           {summary(proto)}", flush=True)
 
 
 if __name__ == "__main__":

@@ -111,9 +111,11 @@ def next_drop(lik: Likelihood, params, ball) -> NextDrop:
         entropy[i] = -float(np.sum(q * np.log(q)))
     if vt + ve > 1e-6:
         i = int(np.argmin(exp_var))
+        no_escape = not np.any(np.isfinite(e[live]))
+        esc = ("no escape below the search limit" if no_escape else
+               f"h_escape +-{math.sqrt(ve):.0f} -> +-{math.sqrt(after[i, 1]):.0f} mm")
         why = (f"a drop from {heights[i]:.0f} mm is expected to shrink the posterior spread of the window's ends most: "
-               f"h_trigger +-{math.sqrt(vt):.0f} -> +-{math.sqrt(after[i, 0]):.0f} mm, h_escape +-{math.sqrt(ve):.0f} -> "
-               f"+-{math.sqrt(after[i, 1]):.0f} mm (one standard deviation)")
+               f"h_trigger +-{math.sqrt(vt):.0f} -> +-{math.sqrt(after[i, 0]):.0f} mm, {esc} (one standard deviation)")
     else:
         i = int(np.argmax(entropy))
         why = (f"the fitted inputs do not move the window's ends, so no drop can pin them better; a drop from "

@@ -18,6 +18,9 @@ from leaffab.dropfit.table import WindowSource, table_from_json
 from leaffab.errors import LeaffabError
 
 MIN_DROPS = 3
+NEXT_POINTS = 4
+"""Evenly spaced values of one input that ``drops next`` without a fit simulates (plus its current value
+and the default choice's)."""
 FIT_KIND = "leaffab drops fit"
 METHOD = ("maximum likelihood of an ordinal probit model: P(no_trigger | h) = Phi((h_trigger - h) / s), "
           "P(trigger_no_hold | h) = 1 - Phi((h_escape - h) / s), P(grasp | h) the rest, with h_trigger and "
@@ -91,9 +94,11 @@ def _choose_params(source, data, design, names, progress):
     progress("choosing the input the drops inform most")
     choice = choose(source, data, design_ball(design))
     p = BY_NAME[choice.chosen]
-    # the values the choice simulated become nodes of the table
+    # the value the choice simulated becomes a node of the table
+    from leaffab.dropfit.select import step_point
+
     v0 = next(s.value for s in choice.scores if s.name == p.name)
-    anchors = {p.name: [p.clip(v0 - p.width / 4), p.clip(v0 + p.width / 4)]}
+    anchors = {p.name: [step_point(p, v0)]}
     return (p,), choice, anchors
 
 
@@ -186,8 +191,8 @@ def next_document(inputs: ModelInputs, di: DropsInput, *, param_names=(), fit_do
     if reuse is None:  # the nodes drops fit starts from (its default and, if it chose, the choice's values)
         anchors_ = {} if fit_doc is not None else anchors
         defaults = current_values(inputs, design_ball(design), [p.name for p in params])
-        axes = [initial_axis(p.lo, p.hi, points=grid_points_per_axis(len(params)),
-                             anchors=[defaults[p.name], *anchors_.get(p.name, ())])
+        # coarser than the fit's (4 values, not 6): the design needs the ends' spread, not their last mm
+        axes = [initial_axis(p.lo, p.hi, points=NEXT_POINTS, anchors=[defaults[p.name], *anchors_.get(p.name, ())])
                 if len(params) == 1 else np.linspace(p.lo, p.hi, grid_points_per_axis(len(params))) for p in params]
         progress("simulating the window over the inputs' ranges")
         reuse = tabulate(source, tuple(p.name for p in params), axes, tuple(dict.fromkeys(data.balls + (ball,))))

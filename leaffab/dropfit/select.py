@@ -1,9 +1,9 @@
 """The default input to fit: the one the drops inform most (docs/model.md §10).
 
 For each candidate input the window ends are simulated at its current value and a quarter of its
-plausible range below and above; the slopes d h_trigger / d theta and d h_escape / d theta, with the
-scatter fitted at the current values, give the expected Fisher information the drops (at their
-heights and balls) carry about it,
+plausible range away (above, or below near the upper bound); the slopes d h_trigger / d theta and
+d h_escape / d theta, with the scatter fitted at the current values, give the expected Fisher
+information the drops (at their heights, for the ball most of them used) carry about it,
 
     I = sum_drops sum_outcomes (dP/dtheta)^2 / P,   dP/dtheta = dP/dt t' + dP/de e',
 
@@ -60,6 +60,12 @@ def _slope(lo_end, hi_end, span):
     return (hi_end - lo_end) * 1000.0 / span
 
 
+def step_point(p: Param, v0: float) -> float:
+    """The value a quarter of the range above the current one (below it near the upper bound)."""
+    up = p.clip(v0 + p.width / 4)
+    return up if up - v0 >= p.width / 8 else p.clip(v0 - p.width / 4)
+
+
 def choose(source, data, design_ball, *, candidates: tuple[Param, ...] = PARAMS) -> Choice:
     """Score every candidate on the drops ``data`` (a :class:`~leaffab.dropfit.likelihood.DropData`)."""
     counts = np.bincount(data.ball_index, minlength=len(data.balls))
@@ -68,10 +74,8 @@ def choose(source, data, design_ball, *, candidates: tuple[Param, ...] = PARAMS)
     tasks = [(ball, {})]
     pts = {}
     for p in candidates:
-        v0 = defaults[p.name]
-        lo, hi = p.clip(v0 - p.width / 4), p.clip(v0 + p.width / 4)
-        pts[p.name] = (lo, hi)
-        tasks += [(ball, {p.name: lo}), (ball, {p.name: hi})]
+        pts[p.name] = step_point(p, defaults[p.name])
+        tasks.append((ball, {p.name: pts[p.name]}))
     ends = source.many(tasks)
     base = ends[0]
     memo = getattr(source, "memo", None)
@@ -88,8 +92,10 @@ def choose(source, data, design_ball, *, candidates: tuple[Param, ...] = PARAMS)
     dPdt, dPde = end_derivatives(h, t0, e0, s0)
     scores = []
     for i, p in enumerate(candidates):
-        lo_e, hi_e = ends[1 + 2 * i], ends[2 + 2 * i]
-        span = pts[p.name][1] - pts[p.name][0]
+        lo_e, hi_e = base, ends[1 + i]
+        span = pts[p.name] - defaults[p.name]
+        if span < 0:
+            lo_e, hi_e, span = hi_e, lo_e, -span
         st = _slope(lo_e.h_trigger_m, hi_e.h_trigger_m, span) if span > 0 else 0.0
         se = _slope(lo_e.h_escape_m, hi_e.h_escape_m, span) if span > 0 else 0.0
         dP = dPdt * st + dPde * se
