@@ -48,8 +48,12 @@ def run(args) -> int:
     import math
 
     from leaffab import atomic
+    from leaffab.asbuilt import solve
     from leaffab.commands.cut import parse_formats
+    from leaffab.energy.springs import role_spring
+    from leaffab.errors import naming_design_file
     from leaffab.fabrication.coupon import coupon_outputs, fabricate_coupons
+    from leaffab.fabrication.coupon_docs import default_width_mm, same_cut_counts
 
     formats = parse_formats(args.format)
     if args.initial_angle is not None and not 0 < args.initial_angle < 180:
@@ -58,15 +62,13 @@ def run(args) -> int:
         raise LeaffabError(f"--kerf {args.kerf:g}: expected a kerf width >= 0 mm")
     design = common.load(args)
     gaps = _gaps(args.gaps, design)
-    width, source = (args.width, "as given") if args.width is not None else (None, None)
-    cs = fabricate_coupons(design, gaps_mm=gaps, role=args.crease, width_mm=width, flap_length_mm=args.flap_length,
-                           kerf_mm=args.kerf)
-    if source is None:
-        from leaffab.fabrication.coupon_docs import default_width_mm
-
-        source = default_width_mm(design, args.crease)[1]
-    from leaffab.fabrication.coupon_docs import same_cut_counts
-
+    with naming_design_file(design):
+        ab = solve(design)
+        leaf = ab.require_plan()
+    cs = fabricate_coupons(design, leaf, gaps_mm=gaps, role=args.crease, width_mm=args.width,
+                           flap_length_mm=args.flap_length, kerf_mm=args.kerf, covers=ab.covers)
+    source = "as given" if args.width is not None else default_width_mm(design, args.crease, leaf=leaf,
+                                                                         covers=ab.covers)[1]
     merged = same_cut_counts(cs)
     for g, same, m in merged:
         print(f"note: --gaps {g:g} gives {m} cut{'' if m == 1 else 's'} on a {cs.width_mm:g} mm coupon, as {same:g} "
@@ -74,10 +76,10 @@ def run(args) -> int:
     if merged:
         dropped = {g for g, _, _ in merged}
         kept = tuple(g for g in gaps if g not in dropped)
-        cs = fabricate_coupons(design, gaps_mm=kept, role=args.crease, width_mm=cs.width_mm,
+        cs = fabricate_coupons(design, leaf, gaps_mm=kept, role=args.crease, width_mm=cs.width_mm,
                                flap_length_mm=args.flap_length, kerf_mm=args.kerf)
     outputs = coupon_outputs(cs, formats=formats, initial_angle_deg=args.initial_angle, width_source=source,
-                             merged=merged)
+                             merged=merged, spring=role_spring(design, cs.role))
     outdir = Path(args.output)
     for path in atomic.write_many({outdir / name: data for name, data in sorted(outputs.items())},
                                   protect=common.inputs(args)):

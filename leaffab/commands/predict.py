@@ -45,17 +45,20 @@ def summary(pred) -> str:
             f"  calibration       {cal.kappa_per_width:.4f} +- {cal.kappa_per_width_stderr:.4f} N*mm/rad/mm, rest "
             f"{cal.rest_angle_deg:.2f} +- {cal.rest_angle_stderr_deg:.2f} deg ({cal.source})"
         )
+    lines += [f"  note: {note}" for note in pred.notes]
     return "\n".join(lines)
 
 
 def run(args) -> int:
+    from leaffab.asbuilt import solve
     from leaffab.dropfit.use import fitted_drop_inputs
     from leaffab.dynamics.answer import answer_keys, inputs_from_args, window_document
     from leaffab.prediction.threshold import predict
 
     design, fit = common.drops_fit(args, common.load(args))
-    inputs = fitted_drop_inputs(inputs_from_args(args, design), fit)
-    pred = predict(design, inputs.calibration, ball_mass_g=args.ball_mass)
+    ab = solve(design)  # one laminate as cut for h* and the drop model
+    inputs = fitted_drop_inputs(inputs_from_args(args, design, as_built=ab), fit)
+    pred = predict(design, inputs.calibration, ball_mass_g=args.ball_mass, as_built=ab)
     doc = window_document(design, inputs, band=args.band, progress=common.progress)
     if args.json:
         out = {**pred.to_json_dict(), **answer_keys(doc)}

@@ -76,6 +76,15 @@ def _geometry_cache(design) -> dict:
     return {}
 
 
+@functools.lru_cache(maxsize=8)
+def _as_built(design):
+    """The design's laminate as cut, solved once (:func:`leaffab.asbuilt.solve`): the fitted keys
+    (ball, plate, losses) change nothing of the laminate."""
+    from leaffab.asbuilt import solve
+
+    return solve(design)
+
+
 def model_for(inputs: ModelInputs, ball: Ball, values: dict[str, float] | None = None):
     """The drop model of ``ball`` with ``values`` (design key -> value) in place of the design's; a
     fitted ``dynamics.loss_factor`` replaces the calibration's too."""
@@ -89,7 +98,7 @@ def model_for(inputs: ModelInputs, ball: Ball, values: dict[str, float] | None =
     else:
         loss, source = inputs.loss_factor, inputs.loss_source
     return drop_model(design, inputs.calibration, ball_mass_g=ball.mass_g, loss_factor=loss, loss_source=source,
-                      cache=_geometry_cache(inputs.design))
+                      cache=_geometry_cache(inputs.design), as_built=_as_built(inputs.design))
 
 
 def current_values(inputs: ModelInputs, ball: Ball, names) -> dict[str, float]:
