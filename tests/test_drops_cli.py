@@ -311,3 +311,29 @@ def test_the_progress_bar_shows_on_a_terminal_and_not_with_quiet(monkeypatch):
     bar.windows(0, 3)
     bar.windows(3, 3)
     assert quiet.getvalue() == ""
+
+
+@pytest.mark.parametrize("name", ["ball.restitution", "dynamics.loss_factor", "ball.modulus_MPa",
+                                  "dynamics.plate_friction", "dynamics.plate_restitution"])
+def test_each_fitted_design_key_reaches_the_drop_model_window_builds(prototype, name):
+    # the fit's route (the design key set, the model built as window builds it from the inputs the
+    # command resolved) against the drop model's own keyword for that input
+    import argparse
+
+    from leaffab.dropfit.adapter import MODEL_ATTRIBUTES, ModelInputs, design_ball, model_for
+    from leaffab.dropfit.params import BY_NAME
+    from leaffab.dynamics.answer import inputs_from_args
+    from leaffab.dynamics.model import drop_model
+
+    resolved = inputs_from_args(argparse.Namespace(), prototype)
+    p = BY_NAME[name]
+    v = p.lo + 0.37 * (p.hi - p.lo)
+    got = model_for(ModelInputs.from_drop_inputs(prototype, resolved), design_ball(prototype), {name: v})
+    keyword = MODEL_ATTRIBUTES[name]
+    loss = {} if keyword == "loss_factor" else {"loss_factor": resolved.loss_factor}
+    want = drop_model(prototype, resolved.calibration, **loss, **{keyword: v})
+    assert getattr(got, keyword) == pytest.approx(v)
+    for attr in ("ball_K", "ball_c", "plate_K", "plate_c", "friction", "loss_factor", "restitution",
+                 "plate_restitution", "modulus_MPa", "open_psi_rad", "rest_z_O_m", "flat_bound_J", "cross_bound_J"):
+        assert getattr(got, attr) == pytest.approx(getattr(want, attr), rel=1e-12), attr
+    assert got.tables.mass_kg == pytest.approx(want.tables.mass_kg, rel=1e-12)

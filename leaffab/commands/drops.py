@@ -103,8 +103,7 @@ def _inputs(args):
     design = common.load(args)
     drops = read_drops_input(args.drops_file)
     resolved = inputs_from_args(args, design)  # the calibration and loss factor exactly as window resolves them
-    return design, ModelInputs(design, resolved.calibration, resolved.loss_factor, resolved.loss_source,
-                               resolved.synthetic), drops
+    return design, ModelInputs.from_drop_inputs(design, resolved), drops
 
 
 def _jobs(args) -> int:

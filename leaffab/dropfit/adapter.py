@@ -36,13 +36,22 @@ class Ends:
 class ModelInputs:
     """What the drop model is built from besides the fitted keys: the design, the calibration
     values applied to its PET creases (or None) and the crease loss factor the calibration fitted
-    (None: the design's, else the model's default) with its source."""
+    (None: the design's, else the model's default) with its source; ``resolved``: the
+    :class:`~leaffab.dynamics.answer.DropInputs` a command resolved them into (None: made here)."""
 
     design: object
     calibration: object = None
     loss_factor: float | None = None
     loss_source: str | None = None
     calibration_synthetic: bool = False
+    resolved: object = None
+
+    @classmethod
+    def from_drop_inputs(cls, design, resolved) -> "ModelInputs":
+        """The inputs ``window`` resolved (:func:`leaffab.dynamics.answer.inputs_from_args`),
+        without the laminate as cut (solved again once per process: it is large to send)."""
+        slim = replace(resolved, as_built=None)
+        return cls(design, slim.calibration, slim.loss_factor, slim.loss_source, slim.synthetic, slim)
 
 
 FITTED_LOSS_SOURCE = "fitted to drops"
@@ -85,20 +94,34 @@ def _as_built(design):
     return solve(design)
 
 
+def drop_inputs_for(inputs: ModelInputs, ball: Ball, values: dict[str, float] | None = None):
+    """The :class:`~leaffab.dynamics.answer.DropInputs` of ``ball`` with ``values`` in place: those
+    the command resolved (the calibration and its loss factor), with a fitted
+    ``dynamics.loss_factor`` in place of the calibration's and the design's laminate as cut solved
+    once per design."""
+    from leaffab.dynamics.answer import drop_inputs
+
+    values = values or {}
+    base = inputs.resolved
+    if base is None:
+        base = drop_inputs(inputs.design, inputs.calibration, None, synthetic=inputs.calibration_synthetic)
+        base = replace(base, loss_factor=inputs.loss_factor, loss_source=inputs.loss_source)
+    kw = {"ball_mass_g": ball.mass_g, "as_built": _as_built(inputs.design)}
+    if "dynamics.loss_factor" in values:
+        kw.update(loss_factor=float(values["dynamics.loss_factor"]), loss_source=FITTED_LOSS_SOURCE)
+    return replace(base, **kw)
+
+
 def model_for(inputs: ModelInputs, ball: Ball, values: dict[str, float] | None = None):
-    """The drop model of ``ball`` with ``values`` (design key -> value) in place of the design's; a
-    fitted ``dynamics.loss_factor`` replaces the calibration's too."""
-    from leaffab.dynamics.model import drop_model
+    """The drop model of ``ball`` with ``values`` (design key -> value) in place of the design's,
+    built by :func:`leaffab.dynamics.answer.build_model` exactly as ``window`` builds it (loading
+    along the fitted branch, the compliant ball, the plate with friction: docs/model.md §9)."""
+    from leaffab.dynamics.answer import build_model
 
     values = dict(values or {})
     design = apply_overrides(inputs.design, values)
     design = replace(design, ball=replace(design.ball, mass_g=ball.mass_g, radius_mm=ball.radius_mm))
-    if "dynamics.loss_factor" in values:
-        loss, source = float(values["dynamics.loss_factor"]), FITTED_LOSS_SOURCE
-    else:
-        loss, source = inputs.loss_factor, inputs.loss_source
-    return drop_model(design, inputs.calibration, ball_mass_g=ball.mass_g, loss_factor=loss, loss_source=source,
-                      cache=_geometry_cache(inputs.design), as_built=_as_built(inputs.design))
+    return build_model(design, drop_inputs_for(inputs, ball, values), cache=_geometry_cache(inputs.design))
 
 
 def current_values(inputs: ModelInputs, ball: Ball, names) -> dict[str, float]:
