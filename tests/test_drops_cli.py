@@ -65,6 +65,9 @@ def test_drops_fit_json_and_the_fit_file_hold_the_contract(fitted):
     assert doc["identifiable"] == {"dynamics.loss_factor": True}
     assert 5 < doc["scatter_mm"] < 40 and doc["n_drops"] == 30
     assert doc["log_likelihood"] < 0
+    # the interval and the band say what they cover: the drops' scatter, the inputs not fitted held fixed
+    assert "scatter" in doc["interval_covers"] and "not fitted is held at its value" in doc["interval_covers"]
+    assert "every other input held at its value" in doc["window"]["band_covers"]
     w = doc["window"]
     a, b = w["h_trigger_band_m"]
     assert a <= w["h_trigger_m"] <= b
@@ -136,6 +139,7 @@ def test_the_report_shows_the_drops_the_fitted_probabilities_and_fitted_against_
     assert "Probability of each outcome over the drop height" in section and "data:image/svg+xml;base64," in section
     v, default = doc["params"]["dynamics.loss_factor"]["value"], doc["params"]["dynamics.loss_factor"]["default"]
     assert f"{v:.4g}" in section and f"{default:.4g}" in section
+    assert "not fitted is held at its value" in section  # what the intervals cover, said where they are shown
     side = json.loads(html.with_suffix(".json").read_text())
     assert side["drops_fit"]["params"]["dynamics.loss_factor"]["value"] == v
     assert any(i["role"] == "drops fit" for i in side["inputs"])

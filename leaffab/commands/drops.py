@@ -133,6 +133,8 @@ def fit_summary(doc: dict, output: str | None) -> str:
     s_lo, s_hi = doc["scatter_interval_mm"]
     lines.append(f"  {'scatter s':<22} {doc['scatter_mm']:.1f} mm   95 % interval {s_lo:.1f} .. {s_hi:.1f} mm")
     lines.append(f"  {'log-likelihood':<22} {doc['log_likelihood']:.3f}")
+    lines.append(f"  {'intervals cover':<22} {doc['interval_covers'].split('. ')[0]}; every input not fitted "
+                 "held at its value (interval_covers in --json)")
     w = doc["window"]
     esc = (f"{_mm(w['h_escape_m'])} mm{_band(w['h_escape_band_m'])}" if w["h_escape_m"] is not None else
            f"none up to {_mm(w['escape_search_limit_m'])} mm")

@@ -388,7 +388,9 @@ def _contradictions(data: DropData, s_hat: float, t_mm, e_mm) -> list[str]:
         gap, i, j = pairs[0]
         s_ref = scatter_without([i, j])
         wild = gap > CONTRADICTION_SCATTERS * s_ref and gap > 2.0 * s_hat
-        verdict = "they contradict the model" if wild else "within what the scatter explains"
+        verdict = ("they contradict the model" if wild else
+                   f"within what the scatter explains (a contradiction is more than {CONTRADICTION_SCATTERS:g} times "
+                   "the others' scatter and 2 times that of all)")
         more = f" ({len(pairs)} such pairs in all)" if len(pairs) > 1 else ""
         out.append(f"drops out of order with the height{more}: line {data.lines[i]}: {data.outcomes[i]} at "
                    f"{data.h_mm[i]:g} mm lies {gap:g} mm below line {data.lines[j]}: {data.outcomes[j]} at "

@@ -26,9 +26,15 @@ METHOD = ("maximum likelihood of an ordinal probit model: P(no_trigger | h) = Ph
           "P(trigger_no_hold | h) = 1 - Phi((h_escape - h) / s), P(grasp | h) the rest, with h_trigger and "
           "h_escape simulated for each drop's ball at the fitted inputs and the scatter s fitted as a nuisance "
           "(docs/model.md §10)")
-INTERVAL_METHOD = ("profile likelihood: the values whose profile log-likelihood (the other inputs and s maximised "
-                   "out) lies within chi2_1(0.95) / 2 = 1.92 of the maximum; covers the uncertainty from the drops' "
-                   "scatter within the model, not the model's own error")
+INTERVAL_METHOD = ("profile likelihood: the values whose profile log-likelihood (the other fitted inputs and s "
+                   "maximised out) lies within chi2_1(0.95) / 2 = 1.92 of the maximum (docs/model.md §10)")
+INTERVAL_COVERS = ("the uncertainty these drops leave in the fitted inputs within the drop model: their scatter s "
+                   "(fitted, not known) and their number. Every input not fitted is held at its value (the "
+                   "calibration's stiffness, rest angle and loss factor, the ball, plate and layer inputs not named "
+                   "in params), so their uncertainty is not in it, nor is the model's own form (rigid panels, the "
+                   "uniform mode, a centred ball: docs/model.md §9). 95 % is the asymptotic chi2_1 level; the "
+                   "plausible range cuts the interval off where it reaches it. For the window's band over every "
+                   "input, the fitted ones over these intervals: leaffab window --band --drops-fit FIT.json")
 IDENTIFIABLE_CRITERION = ("the profile log-likelihood falls more than 1.92 below its maximum somewhere in the "
                           "plausible range (the drops exclude part of the range at 95 %); false: the profile is flat")
 LABEL = "drop-model inputs fitted to the user's drops (leaffab drops fit)"
@@ -149,6 +155,7 @@ def fit_document(inputs: ModelInputs, di: DropsInput, *, param_names=(), jobs: i
         "selection": choice.to_json_dict() if choice is not None else {"chosen": "given with --param"},
         "method": METHOD,
         "interval_method": INTERVAL_METHOD,
+        "interval_covers": INTERVAL_COVERS,
         "identifiable_criterion": IDENTIFIABLE_CRITERION,
         "scatter_range_mm": [SCATTER_MIN_MM, SCATTER_MAX_MM],
         "interpolation_check_mm": _finite(result.interpolation_check_mm),

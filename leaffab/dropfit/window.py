@@ -18,8 +18,10 @@ from leaffab.dropfit.adapter import Ball, Ends
 
 CHI2_95 = {1: 3.841458820694124, 2: 5.991464547107979, 3: 7.814727903251178}
 """chi2 0.95 quantiles for 1, 2 and 3 degrees of freedom."""
-BAND_COVERS = ("the fitted inputs' joint 95 % profile-likelihood region; the other inputs at their values, "
-               "the calibration at its fitted values")
+BAND_COVERS = ("the fitted inputs over their joint 95 % profile-likelihood region (the uncertainty these drops "
+               "leave in them); every other input held at its value, the calibration at its fitted values, so "
+               "their uncertainty and the model's own form are not in it (leaffab window --band --drops-fit "
+               "FIT.json adds every other input at its plausible range)")
 
 
 @dataclass(frozen=True)

@@ -42,8 +42,9 @@ def drops_fit_section(fit) -> H.Section:
         [f"h_trigger at the fit ({w['ball_mass_g']:g} g ball)", f"{_mm(w['h_trigger_m'])} (band {_band(w['h_trigger_band_m'])})"],
         ["h_escape at the fit", f"{_mm(w['h_escape_m'])} (band {_band(w['h_escape_band_m'])})"],
     ])
-    body += (f"<p>{H.esc(doc['method'])}. Intervals: {H.esc(doc['interval_method'])}. The window's band covers "
-             f"{H.esc(w['band_covers'])}.</p>")
+    covers = f" They cover {H.esc(doc['interval_covers'])}." if doc.get("interval_covers") else ""
+    body += (f"<p>{H.esc(doc['method'])}. Intervals: {H.esc(doc['interval_method'])}.{covers} The window's band "
+             f"covers {H.esc(w['band_covers'])}.</p>")
     body += H.figure(probability_figure(doc, title="Outcome probabilities at the fitted values"
                                         + (" (SYNTHETIC drops)" if synthetic else "")),
                      "Probability of each outcome over the drop height at the fitted inputs and scatter; the fitted "
