@@ -113,8 +113,10 @@ def test_predict_and_tune_label_what_they_took_from_the_fit(fitted, run_cli, tmp
     _, _, out, doc, _ = fitted
     code, stdout, err = run_cli("predict", PROTOTYPE, "--drops-fit", out, "--json")
     assert code == 0, err
-    label = json.loads(stdout)["drops_fit"]
+    pred = json.loads(stdout)
+    label = pred["drops_fit"]
     assert label["params"]["dynamics.loss_factor"]["value"] == doc["params"]["dynamics.loss_factor"]["value"]
+    assert pred["h_trigger_m"] == doc["window"]["h_trigger_m"]  # predict's window is the fitted one
     assert "fitted to the user's drops" in label["label"]
     tuned = tmp_path / "tuned.toml"
     code, stdout, err = run_cli("tune", PROTOTYPE, "--target-window", "0.7", "--drops-fit", out, "--json", "-o", tuned)
