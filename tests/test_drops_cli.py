@@ -202,6 +202,10 @@ def test_without_param_the_fit_chooses_the_input_the_drops_inform_most(fitted):
     ("height_mm,outcome\n300,none\ninf,held\n500,held\n", "line 3: height_mm must be a finite height > 0 mm"),
     ("height_mm,outcome\n300,none\n-400,held\n500,held\n", "line 3: height_mm must be a finite height > 0 mm"),
     ("height_mm,outcome\n300,none\n400,held\n", "only 2 drop(s); at least 3 are needed"),
+    ("height_mm,outcome,ball_mass_g\n300,none,\n400,held,2e6\n500,held,\n",
+     "line 3: ball_mass_g must lie in [0.001, 1e+06] g (the range of [ball] mass_g)"),
+    ("height_mm,outcome,ball_radius_mm\n300,none,0.0001\n400,held,\n500,held,\n",
+     "line 2: ball_radius_mm must lie in [0.001, 1e+06] mm (the range of [ball] radius_mm)"),
 ])
 @pytest.mark.parametrize("verb", ["fit", "next"])
 def test_bad_drop_files_are_one_line_and_exit_2(tmp_path, run_cli, text, needle, verb):
@@ -222,6 +226,59 @@ def test_bad_options_of_drops_fit_are_one_line_and_exit_2(tmp_path, run_cli, arg
     p = tmp_path / "drops.csv"
     p.write_text("height_mm,outcome\n300,none\n400,held\n500,held\n")
     code, _, err = run_cli("drops", "fit", PROTOTYPE, p, *args)
+    assert code == 2 and needle in err and err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize("verb", ["fit", "next"])
+def test_a_ball_the_hertz_contact_cannot_describe_is_refused_naming_its_line_before_any_simulation(
+        tmp_path, run_cli, prototype, verb):
+    # a 100 kg ball of the design's radius and modulus: Hertz's static overlap by hand,
+    # m g = (4/3) E/(1 - nu^2) sqrt(R) delta^1.5 (docs/model.md §9), far past 10 % of R
+    m, R, nu = 100.0, prototype.ball.radius_mm / 1000, prototype.ball.poisson_ratio
+    # without --param the fit may try the softest ball modulus of its range, 0.15 MPa
+    E = min(prototype.ball.modulus_MPa, 0.15) * 1e6
+    delta = (m * 9.81 / (4 / 3 * E / (1 - nu ** 2) * R ** 0.5)) ** (2 / 3)
+    assert delta > 0.1 * R
+    p = tmp_path / "drops.csv"
+    p.write_text("height_mm,outcome,ball_mass_g\n300,none,\n400,held,\n500,held,100000\n")
+    code, out, err = run_cli("drops", verb, PROTOTYPE, p, "--jobs", "1")
+    assert code == 2 and out == "" and err.count("\n") == 1, err
+    assert f"{p}: line 4: ball_mass_g, ball_radius_mm: a 100000 g, radius 35 mm ball would sink" in err
+    assert f"({100 * delta / R:.0f} % of its radius)" in err and "Hertz" in err
+    assert "simulating" not in err
+
+
+def test_a_drop_past_the_models_work_bound_ends_the_fit_in_one_line(tmp_path, run_cli, monkeypatch):
+    from leaffab.dynamics import simulate
+
+    # the bound the model applies to every drop (docs/model.md §9), lowered so that the first drop hits it
+    monkeypatch.setattr(simulate, "MAX_EVALUATIONS", 50)
+    p = tmp_path / "drops.csv"
+    p.write_text("height_mm,outcome\n300,none\n400,held\n500,held\n")
+    code, out, err = run_cli("drops", "fit", PROTOTYPE, p, "--param", "ball.restitution", "--jobs", "1", "--quiet")
+    assert code == 2 and out == "" and err.count("\n") == 1, err
+    assert err.startswith("leaffab: error: ") and "50 evaluations of the forces" in err
+
+
+def test_the_next_drops_ball_flags_take_what_the_balls_design_keys_take(tmp_path, run_cli):
+    p = tmp_path / "drops.csv"
+    p.write_text("height_mm,outcome\n300,none\n400,held\n500,held\n")
+    for flag, value, key in (("--ball-mass", "2e6", "[ball] mass_g"), ("--ball-radius", "0", "[ball] radius_mm")):
+        code, _, err = run_cli("drops", "next", PROTOTYPE, p, flag, value)
+        assert code == 2 and flag in err and f"the range of {key}" in err and err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize("text, needle", [
+    ('{"kind": "leaffab drops fit", "n": ' + "9" * 5000 + "}", "not a JSON drops fit file"),
+    ("[" * 100_000 + "]" * 100_000, "nested too deeply"),
+    (b"\xff\xfe{}", "not UTF-8"),
+    ('{"kind": "leaffab drops fit", "params": {"ball.restitution": {"value": 1' + "0" * 400 + ', "default": 0.5, '
+     '"interval": [0, 1]}}}', "params.ball.restitution: expected value"),
+])
+def test_a_hostile_fit_file_is_one_line(tmp_path, run_cli, text, needle):
+    bad = tmp_path / "fit.json"
+    bad.write_bytes(text if isinstance(text, bytes) else text.encode())
+    code, _, err = run_cli("window", PROTOTYPE, "--drops-fit", bad)
     assert code == 2 and needle in err and err.count("\n") == 1, err
 
 

@@ -70,7 +70,8 @@ def test_a_semicolon_file_with_decimal_commas_and_comments_is_read(tmp_path):
     ("height_mm,outcome\n300,none\n-5,held\n", "line 3: height_mm must be a finite height > 0 mm"),
     ("height_mm,outcome\n300,none\n0,held\n", "line 3: height_mm must be a finite height > 0 mm"),
     ("height_mm,outcome\n300,none\nhigh,held\n", "line 3: column 'height_mm' is not a number"),
-    ("height_mm,outcome,ball_mass_g\n300,none,-1\n", "line 2: ball_mass_g must be finite and > 0"),
+    ("height_mm,outcome,ball_mass_g\n300,none,-1\n",
+     r"line 2: ball_mass_g must lie in \[0.001, 1e\+06\] g \(the range of \[ball\] mass_g\)"),
     ("height_mm,outcome,outcome\n300,none,held\n", "column 'outcome' appears twice"),
 ])
 def test_bad_drop_files_name_the_column_or_line(tmp_path, text, needle):

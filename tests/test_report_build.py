@@ -57,6 +57,10 @@ def test_report_states_the_threshold_and_interval_of_predict(report, run_cli):
     for section in ("Crease pattern", "Laser-cut layers", "Crease calibration", "Energy landscape", "Drop threshold",
                     "PET gap tuning", "Assembly", "Versions and inputs"):
         assert f">{section}</h2>" in html
+    # both barriers, and which one h* rests on (docs/model.md §4a)
+    assert side["landscape"]["min_path_barrier_J"] == pytest.approx(pred["min_path_barrier_J"], rel=1e-12)
+    assert f"lowest over all rigid motions {pred['min_path_barrier_J'] * 1000:.3f} mJ" in html
+    assert "lowest over all rigid motions</td>" in html and "the uniform path</td>" in html
 
 
 @needs_chromium
@@ -107,7 +111,9 @@ def test_build_with_the_bundled_defaults_writes_every_output_from_any_folder(bun
     h = 2.5 * cal["kappa_per_width"]["value"] * w * math.radians(rest) ** 2 / 1000 / (0.0223 * 9.80665)
     assert pred["threshold_height_m"] == pytest.approx(h, rel=1e-6)
     assert cal["kappa_per_width"]["value"] == pytest.approx(0.76, rel=0.01)
-    assert r.stdout.count("\n") == len(expected) and r.stderr == ""  # not a terminal: no progress lines
+    # not a terminal: no progress lines; the one note is the PET bond check's (docs/model.md §8)
+    assert r.stdout.count("\n") == len(expected)
+    assert [ln for ln in r.stderr.splitlines() if not ln.startswith("leaffab: note: the PET bonds")] == []
 
 
 def test_build_is_byte_identical_on_rerun(tmp_path, run_cli):

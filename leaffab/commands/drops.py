@@ -38,9 +38,11 @@ def register(sub) -> None:
     n = dsub.add_parser("next", help=NEXT_HELP, description=NEXT_HELP + ".")
     _common(n)
     n.add_argument("--drops-fit", metavar="FIT.json", help="reuse this fit's inputs and window table")
-    n.add_argument("--ball-mass", type=float, metavar="G", help="mass of the next drop's ball (g); default: the "
-                   "ball of the file's last drop")
-    n.add_argument("--ball-radius", type=float, metavar="MM", help="radius of the next drop's ball (mm)")
+    n.add_argument("--ball-mass", type=common.schema_number("ball", "mass_g", "--ball-mass"), metavar="G",
+                   help="mass of the next drop's ball (g, as [ball] mass_g allows); default: the ball of the file's "
+                   "last drop")
+    n.add_argument("--ball-radius", type=common.schema_number("ball", "radius_mm", "--ball-radius"), metavar="MM",
+                   help="radius of the next drop's ball (mm, as [ball] radius_mm allows)")
     n.set_defaults(run=run_next)
     p.set_defaults(run=_no_subcommand)
 
@@ -87,8 +89,6 @@ class _Progress:
 
 def _inputs(args):
     """(design, the model inputs, the drops)."""
-    import math
-
     from leaffab.dropfit.adapter import ModelInputs
     from leaffab.dropfit.runs import read_drops_input
     from leaffab.dynamics.answer import inputs_from_args
@@ -96,10 +96,6 @@ def _inputs(args):
 
     if args.jobs is not None and not (1 <= args.jobs <= 64):
         raise LeaffabError(f"--jobs: must be a whole number from 1 to 64, got {args.jobs}")
-    for flag in ("ball_mass", "ball_radius"):
-        v = getattr(args, flag, None)
-        if v is not None and not (math.isfinite(v) and v > 0):
-            raise LeaffabError(f"--{flag.replace('_', '-')}: must be > 0, got {v:g}")
     design = common.load(args)
     drops = read_drops_input(args.drops_file)
     resolved = inputs_from_args(args, design)  # the calibration and loss factor exactly as window resolves them
@@ -158,12 +154,7 @@ def run_fit(args) -> int:
         common.require_suffix(args.output, (".json",), "-o")
     design, inputs, drops = _inputs(args)
     if args.output:  # refused now, not after a minute of simulation (atomic.write_text checks it again)
-        from pathlib import Path
-
-        from leaffab.errors import LeaffabError
-
-        if any(Path(args.output).resolve() == Path(p).resolve() for p in common.inputs(args, design)):
-            raise LeaffabError(f"{args.output}: refusing to overwrite an input file; choose another output path")
+        atomic.check_targets([args.output], protect=common.inputs(args, design))
     bar = _Progress(sys.stderr.isatty() and not args.quiet)
     try:
         doc = fit_document(inputs, drops, param_names=tuple(args.param or ()), jobs=_jobs(args),

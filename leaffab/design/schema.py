@@ -21,6 +21,11 @@ PET_CREASE_TYPES = ("boundary", "main_inner", "main_outer", "sub")
 
 LAYER_ROLES = ("panel", "adhesive", "hinge", "stiffener")
 
+CUT_KINDS = ("through", "kiss", "liner", "engrave")
+"""How deep a laser layer cuts (docs/model.md §8): through the sheet, a kiss cut through an
+adhesive (and the liner on the laser's side) that leaves the liner under it whole, through a liner
+only, or a score line on the surface."""
+
 MIN_LENGTH_MM = 1e-3
 """Shortest crease a design may give (1 micrometre): below it the geometry's 1 nm grid and the
 squared lengths lose the pattern."""
@@ -38,6 +43,21 @@ slivers (a 1000:1 panel is no longer a panel), and the geometry degenerates long
 MAX_KAPPA = 1e6
 """Largest crease stiffness, N*mm/rad or N*mm/rad per mm of width: a steel hinge is about 1e4;
 at 1e308 the energies overflow to inf."""
+
+MAX_NAME_CHARS = 100
+"""Longest design or material name: both label every cut sheet, and the label of a 100-character
+design name and material with a 64-character layer name still fits the default 610 x 457 mm bed in
+every cut format (checked by writing it; at 255 characters the label needs a 766 mm sheet)."""
+
+MAX_TEXT_CHARS = 10_000
+"""Longest free text (a design's description, shown in the report)."""
+
+MAX_COLUMN_NAME_CHARS = 255
+"""Longest column name a design may give (``[calibration] *_col``): longer than any header cell the
+readers accept is no column of a test export."""
+
+MAX_PATH_BYTES = 4096
+"""Longest path a design may name (PATH_MAX of Linux; no file system takes a longer one)."""
 
 
 @dataclass(frozen=True)
@@ -58,6 +78,7 @@ class Key:
     minimum_exclusive: bool = False
     maximum_exclusive: bool = False
     choices: tuple[str, ...] | None = None
+    max_length: int | None = None  # characters of a str key (bytes in UTF-8 for a path)
 
 
 @dataclass(frozen=True)
@@ -76,6 +97,9 @@ class Section:
     replace_whole: bool = False
     array: bool = False
     defaults: tuple[dict, ...] = ()
+    web: bool = True
+    """Whether the web page's form edits this section (the page has a row editor for ``[[layers]]``
+    only; a design's other arrays keep the values it was loaded with)."""
 
     def key(self, name: str) -> Key:
         for k in self.keys:
@@ -113,8 +137,9 @@ SECTIONS: tuple[Section, ...] = (
         name="design",
         doc="Name and description, used in file labels and the report.",
         keys=(
-            Key("name", "str", None, "", "design name; default: the file name without extension"),
-            Key("description", "str", "", "", "free text"),
+            Key("name", "str", None, "", "design name; default: the file name without extension",
+                max_length=MAX_NAME_CHARS),
+            Key("description", "str", "", "", "free text", max_length=MAX_TEXT_CHARS),
         ),
     ),
     Section(
@@ -198,6 +223,11 @@ SECTIONS: tuple[Section, ...] = (
                 minimum=MIN_FEATURE_MM,
                 maximum=MAX_LENGTH_MM,
             ),
+            Key("bond_peel_N_per_mm", "float", 0.5, "N/mm",
+                "90 deg peel strength of the PET's own adhesive (to PET and to the paper, the weaker), per mm of "
+                "peel front, against which each strip's bond is checked at its largest fold (docs/model.md §8); "
+                "the default is a GUESS: enter the value of your tape's data sheet", minimum=0.0,
+                minimum_exclusive=True, maximum=1e4),
         ),
     ),
     Section(
@@ -210,8 +240,10 @@ SECTIONS: tuple[Section, ...] = (
                 "coefficient of restitution of the ball on a rigid flat at `restitution_speed_m_s` (Hunt-Crossley "
                 "damping, docs/model.md §9); the default is a GUESS for a polyurethane foam ball (range 0.3-0.7)",
                 minimum=0.0, maximum=1.0),
-            Key("restitution_speed_m_s", "float", 2.5, "m/s", "impact speed at which `restitution` holds",
-                minimum=0.0, minimum_exclusive=True, maximum=100.0),
+            Key("restitution_speed_m_s", "float", 2.5, "m/s", "impact speed at which `restitution` holds (at least "
+                "0.01 m/s, far below any drop's impact: Hunt-Crossley damping grows as this speed falls, and at 1e-9 m/s it "
+                "is too stiff for a drop to be integrated; docs/model.md §9)",
+                minimum=0.01, maximum=100.0),
             Key("modulus_MPa", "float", 0.482, "MPa",
                 "Young's modulus of the ball (Hertz contact, docs/model.md §9); default: the paper's 124 kg/m^3 "
                 "polyurethane foam by Gibson & Ashby's open-cell scaling (range 0.15-1.5)",
@@ -235,11 +267,13 @@ SECTIONS: tuple[Section, ...] = (
             Key("plate_restitution", "float", 0.3, "",
                 "restitution of the leaf meeting the plate (O at the flat passage) at `plate_restitution_speed_m_s`; "
                 "a GUESS (range 0-0.6)", minimum=0.0, maximum=1.0),
-            Key("plate_restitution_speed_m_s", "float", 1.0, "m/s", "impact speed at which `plate_restitution` holds",
-                minimum=0.0, minimum_exclusive=True, maximum=100.0),
+            Key("plate_restitution_speed_m_s", "float", 1.0, "m/s", "impact speed at which `plate_restitution` holds "
+                "(at least 0.01 m/s, as `[ball] restitution_speed_m_s`)",
+                minimum=0.01, maximum=100.0),
             Key("drops_fit", "str", None, "",
                 "FIT.json of `leaffab drops fit` whose fitted values `window`, `predict`, `tune`, `build` and `report` "
-                "use in place of the keys they name (docs/model.md §10); relative to the design file"),
+                "use in place of the keys they name (docs/model.md §10); relative to the design file",
+                max_length=MAX_PATH_BYTES),
         ),
     ),
     Section(
@@ -279,6 +313,13 @@ SECTIONS: tuple[Section, ...] = (
             Key("pin_clearance_mm", "float", 0.1, "mm",
                 "registration hole diameter less pin diameter: a sheet slides onto the pins and shifts at most "
                 "half of it, well inside the comb's side clearance", minimum=0.0, maximum=MAX_LENGTH_MM),
+            Key("pin_height_mm", "float", 3.0, "mm",
+                "how far the removable pins stand above the base board: more than the whole stack, less than the "
+                "head clearance over the lowest sheet cut with the pins in; the default is a 6 mm long dowel pin "
+                "through a 3 mm board (a GUESS for your pins)", minimum=MIN_FEATURE_MM, maximum=MAX_LENGTH_MM),
+            Key("head_clearance_mm", "float", 5.0, "mm",
+                "gap between the focused sheet and the lowest part of the laser head (nozzle, air-assist cone); "
+                "the default is a GUESS: measure it on your machine", minimum=MIN_FEATURE_MM, maximum=MAX_LENGTH_MM),
         ),
     ),
     Section(
@@ -302,7 +343,7 @@ SECTIONS: tuple[Section, ...] = (
             Key("name", "str", REQUIRED, "", "layer name; also the output file stem: letters, digits, `_ - + .` "
                 "and inner spaces, at most 64 characters, not starting with a dot, unique without case, not "
                 "pattern, manifest, assembly, report, calibration or prediction"),
-            Key("material", "str", REQUIRED, "", "material, for labels and the manifest"),
+            Key("material", "str", REQUIRED, "", "material, for labels and the manifest", max_length=MAX_NAME_CHARS),
             Key("thickness_mm", "float", REQUIRED, "mm", "layer thickness", minimum=MIN_FEATURE_MM,
                 maximum=MAX_LENGTH_MM),
             Key("role", "str", REQUIRED, "", "what the layer does", choices=LAYER_ROLES),
@@ -322,24 +363,71 @@ SECTIONS: tuple[Section, ...] = (
         ),
     ),
     Section(
+        name="laser",
+        doc="Laser settings per material and cut kind, written into the LightBurn files' layers (docs/model.md "
+        "§8). Starting points to test on the test squares (assembly.md), not settings: the defaults are "
+        "GUESSES for a 40 to 60 W CO2 laser. An entry replaces the default of its material and kind; material "
+        "`*` is the fallback for any material.",
+        array=True,
+        web=False,
+        keys=(
+            Key("material", "str", REQUIRED, "", "the layer material it is for (as in `[[layers]]`), or `*` for any"),
+            Key("kind", "str", REQUIRED, "", "the cut kind", choices=CUT_KINDS),
+            Key("speed_mm_s", "float", REQUIRED, "mm/s", "head speed", minimum=0.0, minimum_exclusive=True,
+                maximum=1e4),
+            Key("power_pct", "float", REQUIRED, "%", "laser power", minimum=0.0, minimum_exclusive=True,
+                maximum=100.0),
+            Key("passes", "int", 1, "", "passes", minimum=1, maximum=100),
+        ),
+        defaults=(
+            {"material": "construction paper", "kind": "through", "speed_mm_s": 25.0, "power_pct": 35.0, "passes": 1},
+            {"material": "construction paper", "kind": "engrave", "speed_mm_s": 150.0, "power_pct": 8.0, "passes": 1},
+            {"material": "3M VHB adhesive transfer tape", "kind": "through", "speed_mm_s": 30.0, "power_pct": 30.0,
+             "passes": 1},
+            {"material": "3M VHB adhesive transfer tape", "kind": "kiss", "speed_mm_s": 100.0, "power_pct": 10.0,
+             "passes": 1},
+            {"material": "nylon film", "kind": "through", "speed_mm_s": 60.0, "power_pct": 15.0, "passes": 1},
+            {"material": "archival double tack adhesive", "kind": "through", "speed_mm_s": 25.0, "power_pct": 35.0,
+             "passes": 1},
+            {"material": "archival double tack adhesive", "kind": "kiss", "speed_mm_s": 60.0, "power_pct": 15.0,
+             "passes": 1},
+            {"material": "archival double tack adhesive", "kind": "liner", "speed_mm_s": 120.0, "power_pct": 8.0,
+             "passes": 1},
+            {"material": "3M 9471LE adhesive transfer tape", "kind": "through", "speed_mm_s": 30.0, "power_pct": 30.0,
+             "passes": 1},
+            {"material": "3M 9471LE adhesive transfer tape", "kind": "kiss", "speed_mm_s": 100.0, "power_pct": 10.0,
+             "passes": 1},
+            {"material": "PET film", "kind": "through", "speed_mm_s": 10.0, "power_pct": 45.0, "passes": 1},
+            {"material": "*", "kind": "through", "speed_mm_s": 20.0, "power_pct": 40.0, "passes": 1},
+            {"material": "*", "kind": "kiss", "speed_mm_s": 80.0, "power_pct": 12.0, "passes": 1},
+            {"material": "*", "kind": "liner", "speed_mm_s": 120.0, "power_pct": 8.0, "passes": 1},
+            {"material": "*", "kind": "engrave", "speed_mm_s": 150.0, "power_pct": 8.0, "passes": 1},
+        ),
+    ),
+    Section(
         name="calibration",
         doc="Single-crease cyclic test data that `leaffab build` calibrates the PET creases from "
         "(docs/model.md §7). Optional; paths are relative to the design file.",
         keys=(
-            Key("data", "path", REQUIRED, "", "CSV export of the cyclic test"),
+            Key("data", "path", REQUIRED, "", "CSV export of the cyclic test", max_length=MAX_PATH_BYTES),
             Key("width_mm", "float", REQUIRED, "mm", "effective crease width w_eff of the tested sample, the width "
                 "`leaffab calibrate --width` takes (docs/model.md §7): for a `leaffab coupon` coupon the "
                 "`calibration_width_mm` of its manifest, for an unperforated sample its full width",
-                minimum=0.0, minimum_exclusive=True),
+                minimum=0.0, minimum_exclusive=True, maximum=MAX_LENGTH_MM),
             Key("flap_length_mm", "float", None, "mm", "flap length a of the fixture", minimum=0.0,
-                minimum_exclusive=True),
+                minimum_exclusive=True, maximum=MAX_LENGTH_MM),
             Key("initial_angle_deg", "float", None, "deg", "fold angle at zero displacement",
                 minimum=0.0, maximum=180.0, minimum_exclusive=True, maximum_exclusive=True),
-            Key("displacement_col", "str", None, "", "name of the displacement column, if not recognised"),
-            Key("force_col", "str", None, "", "name of the force column, if not recognised"),
-            Key("cycle_col", "str", None, "", "name of the cycle column, if not recognised"),
-            Key("angle_col", "str", None, "", "name of the angle column, if not recognised"),
-            Key("moment_col", "str", None, "", "name of the moment column, if not recognised"),
+            Key("displacement_col", "str", None, "", "name of the displacement column, if not recognised",
+                max_length=MAX_COLUMN_NAME_CHARS),
+            Key("force_col", "str", None, "", "name of the force column, if not recognised",
+                max_length=MAX_COLUMN_NAME_CHARS),
+            Key("cycle_col", "str", None, "", "name of the cycle column, if not recognised",
+                max_length=MAX_COLUMN_NAME_CHARS),
+            Key("angle_col", "str", None, "", "name of the angle column, if not recognised",
+                max_length=MAX_COLUMN_NAME_CHARS),
+            Key("moment_col", "str", None, "", "name of the moment column, if not recognised",
+                max_length=MAX_COLUMN_NAME_CHARS),
         ),
     ),
 )
@@ -355,6 +443,8 @@ def _range_text(k: Key) -> str:
         parts.append(("< " if k.maximum_exclusive else "<= ") + f"{k.maximum:g}")
     if k.choices:
         parts.append("one of " + ", ".join(f"`{c}`" for c in k.choices))
+    if k.max_length:
+        parts.append(f"at most {k.max_length:,} {'bytes' if k.kind == 'path' else 'characters'}")
     return "; ".join(parts)
 
 

@@ -143,3 +143,31 @@ def window_ends(inputs: ModelInputs, ball: Ball, values: dict[str, float] | None
 
     w = capture_window(model_for(inputs, ball, values))
     return Ends(w.h_trigger_m, w.h_escape_m, w.escape_limit_m)
+
+
+def check_balls(inputs: ModelInputs, balls, names) -> None:
+    """Refuse, before any simulation, a ball the drop model's Hertz contact cannot describe at a ball
+    modulus the run may simulate (the design's, and the low end of its range when
+    ``ball.modulus_MPa`` is among ``names``): the model's own bound, a static overlap of at most
+    :data:`leaffab.dynamics.model.MAX_STATIC_OVERLAP` of the radius (docs/model.md §9).
+
+    ``balls``: (:class:`Ball`, where it came from: the drops file's line and columns, a flag, the
+    design's keys), so that the one-line error names what the user wrote, not the model's keyword."""
+    from leaffab.dropfit.params import BY_NAME
+    from leaffab.dynamics import contact
+    from leaffab.dynamics.model import MAX_STATIC_OVERLAP, static_overlap_m
+
+    design = inputs.design
+    moduli = [float(design.ball.modulus_MPa)]
+    if "ball.modulus_MPa" in names:
+        moduli.append(BY_NAME["ball.modulus_MPa"].lo)
+    E_MPa = min(moduli)
+    E_star = contact.effective_modulus_Pa(E_MPa * 1e6, design.ball.poisson_ratio)
+    for ball, origin in balls:
+        radius_m = ball.radius_mm / 1000.0
+        delta = static_overlap_m(ball.mass_g / 1000.0, radius_m, E_star)
+        if delta > MAX_STATIC_OVERLAP * radius_m:
+            raise LeaffabError(
+                f"{origin}: a {ball.label()} ball would sink {delta * 1000:.3g} mm ({100 * delta / radius_m:.0f} % of "
+                f"its radius) into a flat under its own weight at ball modulus {E_MPa:g} MPa, more than the "
+                f"{100 * MAX_STATIC_OVERLAP:.0f} % the drop model's Hertz contact describes (docs/model.md §9)")

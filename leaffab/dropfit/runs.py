@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from leaffab.dropfit.adapter import Ball, ModelInputs, current_values, design_ball
+from leaffab.dropfit.adapter import Ball, ModelInputs, check_balls, current_values, design_ball
 from leaffab.dropfit.likelihood import SCATTER_MAX_MM, SCATTER_MIN_MM, DropData, Likelihood
 from leaffab.dropfit.params import BY_NAME, PARAMS, lookup
 from leaffab.dropfit.table import WindowSource, table_from_json
@@ -108,6 +108,22 @@ def _choose_params(source, data, design, names, progress):
     return (p,), choice, anchors
 
 
+def _balls_named(di: DropsInput, design, extra: Ball | None = None, extra_origin: str = "") -> list:
+    """Every ball a run simulates, with where it came from (for :func:`~leaffab.dropfit.adapter.check_balls`)."""
+    out = [(design_ball(design), f"{design.source or design.name}: [ball] mass_g, radius_mm")]
+    for d in di.drops:
+        if d.ball_mass_g is not None or d.ball_radius_mm is not None:
+            b = Ball(d.ball_mass_g if d.ball_mass_g is not None else design.ball.mass_g,
+                     d.ball_radius_mm if d.ball_radius_mm is not None else design.ball.radius_mm)
+            out.append((b, f"{di.path}: line {d.line}: ball_mass_g, ball_radius_mm"))
+    if extra is not None:
+        out.append((extra, extra_origin))
+    first: dict = {}
+    for b, origin in out:
+        first.setdefault(b, (b, origin))
+    return list(first.values())
+
+
 def fit_document(inputs: ModelInputs, di: DropsInput, *, param_names=(), jobs: int = 1,
                  progress=lambda msg: None, window_progress=None) -> dict:
     """The FIT.json object (keys fixed by docs/model.md §10 and the README)."""
@@ -115,6 +131,7 @@ def fit_document(inputs: ModelInputs, di: DropsInput, *, param_names=(), jobs: i
     from leaffab.dropfit.window import fitted_window
 
     design = inputs.design
+    check_balls(inputs, _balls_named(di, design), tuple(param_names) or default_param_names())
     data = DropData.from_drops(di.drops, design)
     source = WindowSource(inputs, jobs=jobs, progress=window_progress)
     params, choice, anchors = _choose_params(source, data, design, param_names, progress)
@@ -181,6 +198,11 @@ def next_document(inputs: ModelInputs, di: DropsInput, *, param_names=(), fit_do
     if ball is None:
         last = di.drops[-1]
         ball = Ball(last.ball_mass_g or design.ball.mass_g, last.ball_radius_mm or design.ball.radius_mm)
+        origin = f"{di.path}: line {last.line}: ball_mass_g, ball_radius_mm"
+    else:
+        origin = "--ball-mass, --ball-radius"
+    names = tuple(fit_doc["params"]) if fit_doc is not None else (tuple(param_names) or default_param_names())
+    check_balls(inputs, _balls_named(di, design, ball, origin), names)
     source = WindowSource(inputs, jobs=jobs, progress=window_progress)
     reuse = None
     if fit_doc is not None:

@@ -36,6 +36,12 @@ class DropsFit:
         return f"fitted to {self.doc.get('n_drops')} drops ({self.path.name}): {vals}"
 
 
+MAX_FIT_JSON_BYTES = 16 * 1024 * 1024
+"""Largest FIT.json read: it holds the drops (at most ``prediction.drops.MAX_DROPS``, about 100
+bytes each) and the simulated table (tens of windows), so a real one is well under 2 MB; the
+limit is that of a CAL.json."""
+
+
 def read_fit(path) -> DropsFit:
     """FIT.json from ``leaffab drops fit -o``; one-line errors naming the file and key."""
     from leaffab.dropfit.params import BY_NAME
@@ -43,9 +49,13 @@ def read_fit(path) -> DropsFit:
 
     p = Path(path)
     try:
-        doc = json.loads(read_input(p, what="drops fit file").decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise LeaffabError(f"{p}: not a JSON drops fit file: {exc}") from None
+        doc = json.loads(read_input(p, what="drops fit file", max_bytes=MAX_FIT_JSON_BYTES).decode("utf-8"))
+    except UnicodeDecodeError:
+        raise LeaffabError(f"{p}: not a JSON drops fit file (not UTF-8 text)") from None
+    except RecursionError:
+        raise LeaffabError(f"{p}: not a leaffab drops fit (nested too deeply)") from None
+    except ValueError as exc:  # JSONDecodeError, or an integer past Python's 4,300-digit limit
+        raise LeaffabError(f"{p}: not a JSON drops fit file: {str(exc)[:120]}") from None
     if not isinstance(doc, dict) or doc.get("kind") != "leaffab drops fit":
         raise LeaffabError(f"{p}: not a leaffab drops fit (expected the JSON that 'leaffab drops fit -o' writes)")
     params = doc.get("params")
@@ -59,7 +69,7 @@ def read_fit(path) -> DropsFit:
             v = float(entry["value"])
             float(entry["default"])
             lo, hi = (float(x) for x in entry["interval"])
-        except (KeyError, TypeError, ValueError):
+        except (KeyError, TypeError, ValueError, OverflowError):  # OverflowError: an integer beyond the floats
             raise LeaffabError(f"{p}: params.{name}: expected value, default and interval [lo, hi]") from None
         param = BY_NAME[name]
         if not (math.isfinite(v) and param.lo <= v <= param.hi and lo <= v <= hi):

@@ -17,6 +17,9 @@ from pathlib import Path
 from leaffab.errors import LeaffabError
 from leaffab.inputfiles import read_input
 
+MAX_DROPS = 10_000
+"""Drop results in one file (a drop-test series has tens): the report plots and tabulates each."""
+
 OUTCOMES = ("no_trigger", "grasp", "trigger_no_hold")
 """The paper's three drop outcomes (Fig 4c: cross, circle, triangle), in the order of the heights
 at which they occur (the ordinal model of docs/model.md §10 counts them 0, 1, 2)."""
@@ -84,9 +87,12 @@ def read_drops_file(path: str | Path, *, min_drops: int = 1) -> tuple[tuple[Drop
     """(the drops of a drop-test file, whether the file says it is synthetic); see :func:`read_drops`."""
     p = Path(path)
     try:
-        text = read_input(p, what="drop-test file").decode("utf-8-sig")
+        text = read_input(p, what="drop-test file", max_bytes=MAX_DROPS * 100).decode("utf-8-sig")
     except UnicodeDecodeError:
         raise LeaffabError(f"{p}: drop-test file is not UTF-8 text") from None
+    lines = text.count("\n") + 1
+    if lines > MAX_DROPS + 1:
+        raise LeaffabError(f"{p}: {lines:,} lines, more than the limit of {MAX_DROPS:,} drop results (one a line)")
     numbered = [(i, line) for i, line in enumerate(text.splitlines(), start=1)]
     synthetic = any(line.lstrip().startswith("#") and "synthetic" in line.lower() for _, line in numbered)
     numbered = [(i, line) for i, line in numbered if line.strip() and not line.lstrip().startswith("#")]
@@ -102,6 +108,9 @@ def read_drops_file(path: str | Path, *, min_drops: int = 1) -> tuple[tuple[Drop
     for col in set(header):
         if col and header.count(col) > 1:
             raise LeaffabError(f"{p}: column {col!r} appears twice")
+    from leaffab.design.schema import SECTIONS_BY_NAME
+
+    ball_keys = {column: SECTIONS_BY_NAME["ball"].key(column.removeprefix("ball_")) for column in BALL_COLUMNS}
     at = {name: header.index(name) for name in ("height_mm", "outcome", *BALL_COLUMNS) if name in header}
     drops = []
     for (lineno, _), row in zip(numbered[1:], rows[1:]):
@@ -131,8 +140,10 @@ def read_drops_file(path: str | Path, *, min_drops: int = 1) -> tuple[tuple[Drop
                 v = _number(raw, delim)
             except ValueError:
                 raise LeaffabError(f"{where}: column {name!r} is not a number: {raw!r}") from None
-            if not (math.isfinite(v) and v > 0):
-                raise LeaffabError(f"{where}: {name} must be finite and > 0, got {raw}")
+            key = ball_keys[name]
+            if not (math.isfinite(v) and key.minimum <= v <= key.maximum):
+                raise LeaffabError(f"{where}: {name} must lie in [{key.minimum:g}, {key.maximum:g}] "
+                                   f"{key.unit} (the range of [ball] {key.name}), got {raw}")
             ball.append(v)
         drops.append(Drop(h, outcome, ball[0], ball[1], lineno))
     if len(drops) < min_drops:

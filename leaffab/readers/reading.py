@@ -15,6 +15,7 @@ This is the one entry point of the readers: bounds on what is read belong here, 
 
 from __future__ import annotations
 
+import csv
 import hashlib
 import re
 from dataclasses import dataclass, field
@@ -24,7 +25,7 @@ import numpy as np
 
 from leaffab.errors import LeaffabError
 from leaffab.inputfiles import read_input
-from leaffab.readers import names, sniff, units
+from leaffab.readers import guard, names, sniff, units
 from leaffab.readers.roles import NO_COLUMN, QUANTITY, ROLES, assign_roles  # noqa: F401  (re-exported)
 from leaffab.readers.table import Block, Column, find_blocks, specimen_of
 
@@ -179,6 +180,7 @@ def read_data(path: str | Path, *, columns: dict[str, str | None] | None = None,
     """
     p = Path(path)
     raw = read_input(p, what="data file")
+    guard.check(p, raw)  # limits, encryption and markup, before any parser sees the bytes
     fmt = sniff.spreadsheet_format(raw)
     notes: list[str] = []
     if fmt is None:
@@ -189,7 +191,10 @@ def read_data(path: str | Path, *, columns: dict[str, str | None] | None = None,
         decoded, encoding, padding = sniff.decode(p, raw)
         if padding:
             notes.append(f"{padding} NUL padding byte{'s' if padding != 1 else ''} ignored")
-        rows, numbers, delimiter, decimal = textmod.read_rows(p, decoded)
+        try:
+            rows, numbers, delimiter, decimal = textmod.read_rows(p, decoded)
+        except csv.Error as exc:  # a quoted cell that runs on over many lines, past csv's field limit
+            raise LeaffabError(f"{p}: not a table of numbers: {exc} (an unclosed quote?)") from None
         found, why = find_blocks(rows, numbers, decimal, delimiter)
         fmt_name = {"\t": "tsv", " ": "text"}.get(delimiter, "csv")
         sheet_list: tuple[str, ...] = ()

@@ -24,10 +24,13 @@ DELIMITER_NAMES = {",": "comma", ";": "semicolon", "\t": "tab", " ": "space"}
 
 
 NUMBER = {
-    ".": re.compile(r"\s*(?:[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity))\s*", re.IGNORECASE),
-    ",": re.compile(r"\s*(?:[+-]?(?:\d+,?\d*|,\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity))\s*", re.IGNORECASE),
+    ".": re.compile(r"\s*(?:[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity))\s*", re.IGNORECASE),
+    ",": re.compile(r"\s*(?:[+-]?(?:\d+(?:,\d*)?|,\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity))\s*", re.IGNORECASE),
 }
-"""A cell that is a number in each decimal convention (what float() reads, NaN and inf included)."""
+"""A cell that is a number in each decimal convention (what float() reads, NaN and inf included);
+linear in the cell's length: digits, then optionally the mark and more digits, rather than digits,
+an optional mark and digits again, which backtracks quadratically over a long run of digits that
+is no number."""
 
 
 def number(cell: str, decimal: str) -> float | None:
@@ -122,9 +125,15 @@ def read_rows(path, text: str) -> tuple[list, list[int], str, str]:
                 f"{path}: mixed separators: line {head_idx[0] + 1} reads as {_describe(head)} but line "
                 f"{tail_idx[-1] + 1} as {_describe(dialect)}; save the file with one separator")
     delim, dec = dialect
-    plain = _plain_pattern(delim, dec).fullmatch
+    pattern = _plain_pattern(delim, dec).fullmatch
+
+    def plain(line: str) -> bool:
+        # A quoted cell holding the delimiter ("1,600.000") is one cell: the csv module splits it.
+        return bool(pattern(line)) and ('"' not in line or not any(delim in q for q in line.split('"')[1::2]))
+
     rows: list = [Plain(line) if plain(line) else None for line in lines]
     other = [i for i, r in enumerate(rows) if r is None]
+    _refuse_interleaved(path, lines, rows, other, dialect)
     if delim == " ":
         for i in other:
             rows[i] = lines[i].split()
@@ -135,6 +144,28 @@ def read_rows(path, text: str) -> tuple[list, list[int], str, str]:
             if rows[i] is None:  # pragma: no cover - csv yields one row per line given
                 rows[i] = []
     return rows, list(range(1, len(lines) + 1)), delim, dec
+
+
+def _refuse_interleaved(path, lines: list[str], rows: list, other: list[int], dialect: tuple[str, str]) -> None:
+    """Refuse rows of numbers in another separator among the data rows (say every other line
+    ``;``-separated in a comma file): split in the chosen dialect they are one-cell text rows that
+    would cut the table into many short blocks, so the file is mixed, not a table of tables."""
+    plain_idx = [i for i, r in enumerate(rows) if r is not None]
+    if len(plain_idx) < 2:
+        return
+    first, last = plain_idx[0], plain_idx[-1]
+    inside = [i for i in other if first < i < last and _DIGIT.search(lines[i])]
+    if not inside:
+        return
+    for alt in DIALECTS:
+        if alt[0] == dialect[0] or alt[0] == " ":
+            continue
+        fits = _plain_pattern(*alt).fullmatch
+        hits = [i for i in inside if alt[0] in lines[i] and fits(lines[i])]
+        if len(hits) >= max(2, len(plain_idx) // 20):
+            raise LeaffabError(
+                f"{path}: mixed separators: line {hits[0] + 1} reads as {_describe(alt)} but line "
+                f"{plain_idx[0] + 1} as {_describe(dialect)}; save the file with one separator")
 
 
 def bulk_numbers(lines: list[str], delimiter: str, decimal: str) -> np.ndarray | None:
