@@ -122,8 +122,12 @@ def test_a_body_trickled_byte_by_byte_is_answered_408(server):
                 continue
             except OSError:
                 break
+        answered_s = time.monotonic() - t0
+        # The status line and the body may come in separate packets on a loaded machine.
+        if reply:
+            reply += read_until_closed(s, 5)
     assert reply.startswith(b"HTTP/1.1 408"), reply
-    assert b"too slowly" in reply and time.monotonic() - t0 < 6
+    assert b"too slowly" in reply and answered_s < 6
 
 
 def test_an_idle_keep_alive_connection_after_a_request_gets_a_header_deadline_too(server):
