@@ -36,12 +36,15 @@ def output_names(design: Design, *, formats=("dxf", "svg")) -> tuple[str, ...]:
 
 
 def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None = None, dxf_version: str = "R2010",
-                  progress=lambda message: None, space_grid: int | None = None) -> tuple[dict[str, bytes], list[str]]:
+                  progress=lambda message: None, space_grid: int | None = None,
+                  drops_fit=None) -> tuple[dict[str, bytes], list[str]]:
     """(file name -> contents for every output, notes for the user) of :func:`build`.
 
     ``formats`` and ``dxf_version`` are those of ``leaffab cut``; ``fold_to`` that of ``leaffab
-    pattern`` (None: the closed stable state); ``space_grid`` the report's design-space grid. The
-    design's laminate is solved once (:func:`leaffab.asbuilt.solve`) and every output uses it."""
+    pattern`` (None: the closed stable state); ``space_grid`` the report's design-space grid;
+    ``drops_fit`` the drops fit whose values ``design`` holds (docs/model.md §10), used by the
+    window, labelled in prediction.json and shown in the report. The design's laminate is solved
+    once (:func:`leaffab.asbuilt.solve`) and every output uses it."""
     from leaffab.asbuilt import fabricate, solve
     from leaffab.exports.fold_target import chosen_fold_target, target_fold_angles_rad, target_fold_json
     from leaffab.fabrication.cutset import cut_outputs
@@ -93,17 +96,22 @@ def build_outputs(design: Design, *, formats=("dxf", "svg"), fold_to: str | None
     window = None
     try:
         pred = predict(design, values, as_built=ab)
+        from leaffab.dropfit.use import fitted_drop_inputs
         from leaffab.dynamics.answer import answer_keys, inputs_from_design, report_window
 
         progress("capture window (drop model)")
-        window = report_window(design, inputs_from_design(design, values, result, as_built=ab), progress=progress)
-        outputs["prediction.json"] = _json({**pred.to_json_dict(), **answer_keys(window)})
+        window = report_window(design, fitted_drop_inputs(inputs_from_design(design, values, result, as_built=ab),
+                                                          drops_fit), progress=progress)
+        prediction = {**pred.to_json_dict(), **answer_keys(window)}
+        if drops_fit is not None:
+            prediction["drops_fit"] = drops_fit.label_json()
+        outputs["prediction.json"] = _json(prediction)
     except NotBistableError as exc:
         notes.append(f"no prediction.json: {exc}")
     progress("report")
     rep = make_report(design, calibration=values, calibration_result=result, fabrication=fab, progress=progress,
                       window=window, as_built=ab, space_grid=space_grid,
-                      calibration_svg=outputs.get("calibration.svg"), shop=shop)
+                      calibration_svg=outputs.get("calibration.svg"), shop=shop, drops_fit=drops_fit)
     outputs["report.html"] = rep.html.encode()
     outputs["report.json"] = _json(rep.data)
     return outputs, notes

@@ -32,14 +32,23 @@ FAST = {"simulate": ["--max-steps", "3"], "xi-map": ["--step", "30"], "landscape
                        "--fix", 'pet.creases=["boundary"]', "--fix", "pet.cut_length_mm=1", "--fix", "pet.gap_mm=8"]}
 """Options that keep a command's work small (or that it needs although argparse cannot say so)."""
 
+DROPS = "height_mm,outcome\n300,no_trigger\n400,grasp\n500,grasp\n"
+"""The drops of the commands that take a drop-test file (``drops fit``), beside d.toml."""
+
 CHOICE = {"psi": "10"}
 """A member of a required group of options that is not a file (``shape --psi``)."""
 
 
 def subcommands() -> dict[str, argparse.ArgumentParser]:
-    parser = cli.build_parser()
-    (sub,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
-    return dict(sub.choices)
+    """Every command by its words, a command's own subcommands too (``drops fit``)."""
+    def walk(parser, prefix):
+        for a in parser._actions:
+            if isinstance(a, argparse._SubParsersAction):
+                for name, p in a.choices.items():
+                    yield f"{prefix}{name}", p
+                    yield from walk(p, f"{prefix}{name} ")
+
+    return dict(walk(cli.build_parser(), ""))
 
 
 def output_actions(p: argparse.ArgumentParser):
@@ -66,19 +75,22 @@ def user(tmp_path):
     shutil.copy(CSV, tmp_path / "data.csv")
     text = PROTOTYPE.read_text().replace('data = "../calibration/pet-crease-cyclic-100.csv"', 'data = "data.csv"')
     (tmp_path / "d.toml").write_text(text)
+    (tmp_path / "drops.csv").write_text(DROPS)
     return tmp_path
 
 
 def command_line(name: str, p: argparse.ArgumentParser, design: Path, data: Path, aim: dict[str, str],
                  scratch: Path) -> list[str]:
-    args = [name]
+    args = name.split()
     for a in p._actions:
-        if a.option_strings:
+        if a.option_strings or isinstance(a, argparse._SubParsersAction):
             continue
         if a.dest == "design":
             args.append(str(design))
         elif a.dest == "data":
             args.append(str(data))
+        elif a.dest == "drops_file":
+            args.append(aim.get("drops_file", str(design.parent / "drops.csv")))
         elif a.dest == "output" and name == "init":
             args.append(aim.get("output", str(scratch / "new.toml")))
         elif a.dest == "spec":  # a sweep of one row of the design; a SPEC run needs its results file
@@ -115,7 +127,10 @@ def file_cases():
         for a in output_actions(p):
             if not is_folder(a) and not (name == "init" and a.dest == "output"):
                 takes_design = any(b.dest == "design" for b in p._actions)
-                for target in ("design", "data") if takes_design else ("data",):
+                targets = ("design", "data") if takes_design else ("data",)
+                if any(b.dest == "drops_file" for b in p._actions):
+                    targets += ("drops",)
+                for target in targets:
                     yield pytest.param(name, a.dest, target, id=f"{name}-{a.dest}-onto-{target}")
 
 
@@ -123,14 +138,14 @@ def test_every_writing_command_is_found():
     found = {name for name, p in subcommands().items() if output_actions(p)}
     # The commands that wrote files when this test was written; others are found the same way.
     assert {"init", "build", "pattern", "landscape", "xi-map", "simulate", "shape", "calibrate", "drop", "tune",
-            "report", "cut", "coupon"} <= found
+            "report", "cut", "coupon", "drops fit"} <= found
 
 
 @pytest.mark.parametrize("name, dest, target", list(file_cases()))
 def test_no_output_file_of_any_command_overwrites_the_designs_inputs(run_cli, user, name, dest, target):
     p = subcommands()[name]
     (action,) = [a for a in output_actions(p) if a.dest == dest]
-    victim = user / ("d.toml" if target == "design" else "data.csv")
+    victim = user / {"design": "d.toml", "data": "data.csv", "drops": "drops.csv"}[target]
     before = digest(victim)
     suffix = suffix_of(action)
     for _ in range(3):  # a command that wants another file ending says which; aim with that one

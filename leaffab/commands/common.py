@@ -63,7 +63,7 @@ def inputs(args, design=None) -> tuple[Path, ...]:
     command line and every file the design names (its own file, its ``[calibration]`` data),
     whether or not this command reads them."""
     out = []
-    for name in ("design", "calibration", "drops", "data"):
+    for name in ("design", "calibration", "drops", "data", "drops_file", "drops_fit"):
         v = getattr(args, name, None)
         if v:
             out += [Path(x) for x in v] if isinstance(v, (list, tuple)) else [Path(v)]  # calibrate A B C
@@ -72,6 +72,8 @@ def inputs(args, design=None) -> tuple[Path, ...]:
             out.append(Path(design.source))
         if design.calibration is not None:
             out.append(Path(design.calibration.data))
+        if getattr(design.dynamics, "drops_fit", None) is not None:
+            out.append(Path(design.dynamics.drops_fit))
     return tuple(out)
 
 
@@ -118,6 +120,21 @@ def add_ball_mass_argument(parser) -> None:
     """``--ball-mass G`` of the commands that drop a ball (predict, drop, window)."""
     parser.add_argument("--ball-mass", type=schema_number("ball", "mass_g", "--ball-mass"), metavar="G",
                         help="ball mass (g, as [ball] mass_g allows); default: the design's [ball] mass_g")
+
+
+def add_drops_fit_argument(parser) -> None:
+    """``--drops-fit FIT.json`` of the commands that use a drops fit (docs/model.md §10)."""
+    parser.add_argument("--drops-fit", metavar="FIT.json", help="use the values 'leaffab drops fit' fitted to your "
+                        "drops in place of the design keys they name; default: the design's [dynamics] drops_fit")
+
+
+def drops_fit(args, design):
+    """(the design with the fitted values in place, the fit or None): ``--drops-fit``, else the
+    design's ``[dynamics] drops_fit``."""
+    from leaffab.dropfit.use import fit_for, fitted_design
+
+    fit = fit_for(args, design)
+    return fitted_design(design, fit), fit
 
 
 def add_design_space_grid_argument(parser) -> None:

@@ -13,6 +13,7 @@ def register(sub) -> None:
     common.add_design_argument(p)
     common.add_calibration_arguments(p)
     common.add_ball_mass_argument(p)
+    common.add_drops_fit_argument(p)
     p.add_argument("--band", action="store_true",
                    help="add h_trigger_band_m and h_escape_band_m: each uncertain input at its range ends, one at a "
                    "time (docs/model.md §9); fills 'sensitivity' with those runs")
@@ -20,12 +21,18 @@ def register(sub) -> None:
     p.set_defaults(run=run)
 
 
-def window_document(design, args=None, *, band: bool = False) -> dict:
-    """The ``leaffab window --json`` object for the command-line arguments ``args``."""
+def window_document(design, args=None, *, band: bool = False, fit=None) -> dict:
+    """The ``leaffab window --json`` object for the command-line arguments ``args``; ``fit``: the
+    drops fit whose values ``design`` holds (docs/model.md §10), labelled in the object."""
+    from leaffab.dropfit.use import fitted_drop_inputs
     from leaffab.dynamics.answer import inputs_from_args
     from leaffab.dynamics.answer import window_document as document
 
-    return document(design, inputs_from_args(args, design), band=band, progress=common.progress)
+    inputs = fitted_drop_inputs(inputs_from_args(args, design), fit)
+    doc = document(design, inputs, band=band, progress=common.progress)
+    if fit is not None:
+        doc["drops_fit"] = fit.label_json()
+    return doc
 
 
 def summary(doc: dict) -> str:
@@ -52,6 +59,10 @@ def summary(doc: dict) -> str:
     ]
     if doc["calibration_synthetic"]:
         lines.append("  note: the calibration comes from SYNTHETIC data; its numbers stand in for a real test")
+    if "drops_fit" in doc:
+        lines.append("  drops fit         " + ", ".join(f"{k} = {v['value']:.4g} (default {v['default']:.4g})"
+                                                        for k, v in doc["drops_fit"]["params"].items())
+                     + f" from {doc['drops_fit']['file']}")
     lines += [f"  note: {note}" for note in doc["notes"]]
     for r in doc["sensitivity"]:
         lines.append(f"  {r['input']:<17} {r['change']}: h_trigger {mm(r['h_trigger_m'])}, h_escape {mm(r['h_escape_m'])}")
@@ -59,8 +70,8 @@ def summary(doc: dict) -> str:
 
 
 def run(args) -> int:
-    design = common.load(args)
-    doc = window_document(design, args, band=args.band)
+    design, fit = common.drops_fit(args, common.load(args))
+    doc = window_document(design, args, band=args.band, fit=fit)
     if args.json:
         common.print_json(doc)
     else:

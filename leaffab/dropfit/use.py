@@ -1,0 +1,136 @@
+"""Using a fit: FIT.json read back and its values put into a design (docs/model.md §10).
+
+``window``, ``predict``, ``tune --target-window``, ``build`` and ``report`` take ``--drops-fit
+FIT.json`` (or the design key ``[dynamics] drops_fit``); every fitted value replaces the design key
+it is named by, and the commands label their results as coming from a fit.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from leaffab.errors import LeaffabError
+
+
+@dataclass(frozen=True)
+class DropsFit:
+    """A FIT.json: its file, its fitted values (design key -> value) and the whole document."""
+
+    path: Path
+    values: dict
+    doc: dict
+
+    def label_json(self) -> dict:
+        """What a command's JSON says about the fit it used."""
+        return {"file": str(self.path), "label": self.doc.get("label"), "design": self.doc.get("design"),
+                "params": {k: {"value": v["value"], "interval": v["interval"], "default": v["default"]}
+                           for k, v in self.doc["params"].items()},
+                "scatter_mm": self.doc.get("scatter_mm"), "n_drops": self.doc.get("n_drops"),
+                "window": self.doc.get("window")}
+
+    def summary(self) -> str:
+        vals = ", ".join(f"{k} = {v['value']:.4g} (default {v['default']:.4g})" for k, v in self.doc["params"].items())
+        return f"fitted to {self.doc.get('n_drops')} drops ({self.path.name}): {vals}"
+
+
+MAX_FIT_JSON_BYTES = 16 * 1024 * 1024
+"""Largest FIT.json read: it holds the drops (at most ``prediction.drops.MAX_DROPS``, about 100
+bytes each) and the simulated table (tens of windows), so a real one is well under 2 MB; the
+limit is that of a CAL.json."""
+
+
+def read_fit(path) -> DropsFit:
+    """FIT.json from ``leaffab drops fit -o``; one-line errors naming the file and key."""
+    from leaffab.dropfit.params import BY_NAME
+    from leaffab.inputfiles import read_input
+
+    p = Path(path)
+    try:
+        doc = json.loads(read_input(p, what="drops fit file", max_bytes=MAX_FIT_JSON_BYTES).decode("utf-8"))
+    except UnicodeDecodeError:
+        raise LeaffabError(f"{p}: not a JSON drops fit file (not UTF-8 text)") from None
+    except RecursionError:
+        raise LeaffabError(f"{p}: not a leaffab drops fit (nested too deeply)") from None
+    except ValueError as exc:  # JSONDecodeError, or an integer past Python's 4,300-digit limit
+        raise LeaffabError(f"{p}: not a JSON drops fit file: {str(exc)[:120]}") from None
+    if not isinstance(doc, dict) or doc.get("kind") != "leaffab drops fit":
+        raise LeaffabError(f"{p}: not a leaffab drops fit (expected the JSON that 'leaffab drops fit -o' writes)")
+    params = doc.get("params")
+    if not isinstance(params, dict) or not params:
+        raise LeaffabError(f"{p}: params: expected an object of fitted inputs")
+    values = {}
+    for name, entry in params.items():
+        if name not in BY_NAME:
+            raise LeaffabError(f"{p}: params: {name!r} is not a drop-model input leaffab fits")
+        try:
+            v = float(entry["value"])
+            float(entry["default"])
+            lo, hi = (float(x) for x in entry["interval"])
+        except (KeyError, TypeError, ValueError, OverflowError):  # OverflowError: an integer beyond the floats
+            raise LeaffabError(f"{p}: params.{name}: expected value, default and interval [lo, hi]") from None
+        param = BY_NAME[name]
+        if not (math.isfinite(v) and param.lo <= v <= param.hi and lo <= v <= hi):
+            raise LeaffabError(f"{p}: params.{name}.value {v!r} lies outside its range [{param.lo:g}, {param.hi:g}] "
+                               "or its interval")
+        values[name] = v
+    return DropsFit(p, values, doc)
+
+
+def fit_for(args, design) -> DropsFit | None:
+    """The fit a command uses: ``--drops-fit`` if given, else the design's ``[dynamics] drops_fit``."""
+    given = getattr(args, "drops_fit", None)
+    if given:
+        return read_fit(given)
+    path = getattr(design.dynamics, "drops_fit", None)
+    if path is None:
+        return None
+    if not Path(path).is_file():
+        raise LeaffabError(f"{design.source or design.name}: [dynamics] drops_fit: {path} does not exist (a relative "
+                           "path is taken from the design file's folder)")
+    return read_fit(path)
+
+
+def fitted_design(design, fit: DropsFit | None):
+    """``design`` with the fitted values in place of the keys they are named by."""
+    from leaffab.dropfit.adapter import apply_overrides
+
+    if fit is None:
+        return design
+    return apply_overrides(design, fit.values)
+
+
+MODEL_KEYWORDS = {"ball.restitution": "restitution", "ball.modulus_MPa": "modulus_MPa",
+                  "dynamics.plate_friction": "friction", "dynamics.plate_restitution": "plate_restitution"}
+"""The drop model's keyword (and band input) of each fitted design key other than the loss factor."""
+
+
+def fitted_drop_inputs(inputs, fit: DropsFit | None):
+    """The drop inputs a command resolved (:class:`~leaffab.dynamics.answer.DropInputs`) with the
+    fit's: a fitted loss factor replaces the calibration's (with the fit's interval as its range in
+    the band), and every other fitted input's band range becomes its fitted interval."""
+    from dataclasses import replace
+
+    if fit is None:
+        return inputs
+    kw = {}
+    params = fit.doc["params"]
+    if "dynamics.loss_factor" in fit.values:
+        lo, hi = params["dynamics.loss_factor"]["interval"]
+        kw.update(loss_factor=fit.values["dynamics.loss_factor"], loss_source=f"fitted to drops ({fit.path.name})",
+                  loss_range=(float(lo), float(hi)))
+    ranges = tuple(sorted((MODEL_KEYWORDS[name], (float(params[name]["interval"][0]), float(params[name]["interval"][1])))
+                          for name in fit.values if name in MODEL_KEYWORDS))
+    if ranges:
+        kw["fitted_ranges"] = ranges
+    return replace(inputs, **kw)
+
+
+def fitted_loss(fit: DropsFit | None, loss_factor, loss_source):
+    """The loss factor and its source: the fit's when it fitted ``dynamics.loss_factor`` (it then
+    overrides the calibration's), else those given."""
+    if fit is not None and "dynamics.loss_factor" in fit.values:
+        return fit.values["dynamics.loss_factor"], f"fitted to drops ({fit.path.name})"
+    return loss_factor, loss_source
