@@ -13,6 +13,7 @@ def register(sub) -> None:
     common.add_calibration_arguments(p)
     p.add_argument("--drops", metavar="FILE.csv", help="drop-test results, columns height_mm (mm), outcome "
                    "(no_trigger, grasp or trigger_no_hold)")
+    common.add_drops_fit_argument(p)
     p.add_argument("--band", action="store_true", help="add the bands of the capture window (leaffab window "
                    "--band; about 10 s) and, for the paper's prototype, the input values its 360 mm drop would need")
     common.add_design_space_grid_argument(p)
@@ -29,13 +30,15 @@ def run(args) -> int:
 
     out = common.require_suffix(args.output, (".html", ".htm"), "-o")
     grid = common.design_space_grid(args)
-    design = common.load(args)
+    loaded = common.load(args)
+    design, fit = common.drops_fit(args, loaded)
     sidecar = out.with_suffix(".json")
     # before any work: a report over an input (or a folder in the way) is refused at once
-    atomic.check_targets([sidecar, out], protect=common.inputs(args, design))
+    atomic.check_targets([sidecar, out], protect=common.inputs(args, loaded))
     drops = read_drops(args.drops) if args.drops else ()
     values, result = common.calibration_inputs(args, design)
     from leaffab.asbuilt import solve
+    from leaffab.dropfit.use import fitted_drop_inputs
     from leaffab.dynamics.answer import inputs_from_args, report_window
     from leaffab.prediction.threshold import NotBistableError
     from leaffab.progress import within
@@ -43,12 +46,13 @@ def run(args) -> int:
     ab = solve(design)  # one laminate as cut for the window and the report
     try:
         inputs = inputs_from_args(args, design, as_built=ab, resolved=(values, result))  # fitted once, above
-        window = report_window(design, inputs, band=args.band, progress=within(common.progress(args), "report"))
+        window = report_window(design, fitted_drop_inputs(inputs, fit), band=args.band,
+                               progress=within(common.progress(args), "report"))
     except NotBistableError:
         window = None
     rep = make_report(design, calibration=values, calibration_result=result, drops=drops, drops_path=args.drops,
-                      progress=common.progress(args), window=window, space_grid=grid, as_built=ab)
+                      progress=common.progress(args), window=window, space_grid=grid, as_built=ab, drops_fit=fit)
     atomic.write_many({sidecar: (json.dumps(rep.data, indent=1, allow_nan=False) + "\n").encode(),
-                       out: rep.html.encode()}, protect=common.inputs(args, design))
+                       out: rep.html.encode()}, protect=common.inputs(args, loaded))
     print(out)
     return 0

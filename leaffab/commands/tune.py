@@ -19,6 +19,7 @@ def register(sub) -> None:
                         help="a drop height (mm, or with its unit) to hold: pick the gap whose simulated capture window (leaffab window) "
                         "holds it with the most margin; runs the window search for the nearest few gaps")
     common.add_calibration_arguments(p)
+    common.add_drops_fit_argument(p)
     p.add_argument("--min-gap", type=length_option("--min-gap", "the shortest bridge", minimum=0.0, minimum_exclusive=True),
                    default=1.0, metavar="MM",
                    help="shortest bridge between cuts to consider (mm, default 1.0)")
@@ -61,7 +62,7 @@ def run(args) -> int:
     return 0
 
 
-def _write_tuned(args, design, gap_mm: float, why: str, protect) -> None:
+def _write_tuned(args, design, gap_mm: float, why: str, protect, *, extra: dict | None = None) -> None:
     """``-o TUNED.toml``: the user's design file with its name, description and [pet] gap_mm
     changed and every other line kept (:func:`leaffab.design.edit.edited_design_files`)."""
     from leaffab import atomic
@@ -69,28 +70,38 @@ def _write_tuned(args, design, gap_mm: float, why: str, protect) -> None:
 
     files = edited_design_files(design, {
         "design": {"name": f"{design.name}-tuned", "description": f"{design.name} with [pet] gap_mm {why}"},
-        "pet": {"gap_mm": float(gap_mm)}}, destination=args.output)
+        "pet": {"gap_mm": float(gap_mm)}, **(extra or {})}, destination=args.output)
     atomic.write_many(files, protect=protect)
 
 
 def _run_window(args, design, protect) -> int:
+    from leaffab.dropfit.use import fitted_drop_inputs
     from leaffab.dynamics.answer import inputs_from_args
     from leaffab.dynamics.tuning import tune_window
 
     target_m = args.target_window / 1000.0
-    inputs = inputs_from_args(args, design)
-    best, tried = tune_window(design, target_m, inputs.calibration, loss_factor=inputs.loss_factor,
+    fitted, fit = common.drops_fit(args, design)
+    inputs = fitted_drop_inputs(inputs_from_args(args, fitted), fit)
+    best, tried = tune_window(fitted, target_m, inputs.calibration, loss_factor=inputs.loss_factor,
                               loss_source=inputs.loss_source, min_gap_mm=args.min_gap, progress=common.progress(args))
     if args.output:
-        _write_tuned(args, design, best.gap_mm, f"tuned to hold a {args.target_window:g} mm drop", protect)
+        # the tuned design names the fit it was tuned with, rather than holding its values as its own
+        extra = {} if fit is None else {"dynamics": {"drops_fit": str(fit.path.resolve())}}
+        _write_tuned(args, design, best.gap_mm, f"tuned to hold a {args.target_window:g} mm drop", protect,
+                     extra=extra)
     if args.json:
-        common.print_json({"target_window_m": target_m, "best": best.to_json_dict(),
-                           "tried": [t.to_json_dict() for t in tried]})
+        doc = {"target_window_m": target_m, "best": best.to_json_dict(),
+               "tried": [t.to_json_dict() for t in tried]}
+        if fit is not None:
+            doc["drops_fit"] = fit.label_json()
+        common.print_json(doc)
         return 0
 
     def mm(v):
         return "none" if v is None else f"{v * 1000:.1f} mm"
 
+    if fit is not None:
+        print(f"{design.name}: windows with the drops fit: {fit.summary()}")
     verdict = "holds" if best.margin > 0 else "comes nearest to holding (no gap tried holds it)"
     print(f"{design.name}: gap {best.gap_mm:g} mm {verdict} a {args.target_window:.0f} mm drop with the most "
           f"margin (window {mm(best.h_trigger_m)} .. {mm(best.h_escape_m)})")

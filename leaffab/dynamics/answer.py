@@ -34,6 +34,9 @@ class DropInputs:
     ball_mass_g: float | None = None
     offset_mm: float = 0.0
     as_built: object | None = None
+    fitted_ranges: tuple = ()
+    """(drop_model keyword, (lo, hi)) of inputs fitted to drops (docs/model.md §10): their band
+    uses the fitted interval instead of the plausible range."""
 
 
 def _loss_range(value: float | None, stderr: float | None, synthetic: bool) -> tuple[float, float]:
@@ -174,7 +177,7 @@ def window_document(design, inputs: DropInputs, *, band: bool = False, progress=
             return build_model(design, replace(inputs, calibration=cal), cache=cache, **kw)
 
         rows = sensitivity(build, model, w, inputs.calibration, loss_range=inputs.loss_range, design=design,
-                           progress=progress)
+                           progress=progress, ranges=dict(inputs.fitted_ranges))
         doc["sensitivity"] = [r.to_json_dict() for r in rows]
         doc["h_trigger_band_m"] = paired_band(w.h_trigger_m, rows, "h_trigger_m")
         doc["h_escape_band_m"] = paired_band(w.h_escape_m, rows, "h_escape_m")
