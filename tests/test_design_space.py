@@ -209,6 +209,16 @@ def _theory():
     return load_design(template_path("theory-identical-kappa"))
 
 
+# A neck that no named feature shows: every tooth, tooth side, tooth depth and comb gap is at least
+# twice the 0.15 mm kerf, yet near its corner F1 on the leaf's edge the tidied paper_bottom piece of
+# panel O-B12-F1-A1 narrows to about 0.12 mm, and the cut refuses it (docs/model.md §8). A map that judged a design from the named
+# features alone, however wide its margin, would call this design "cuts".
+NECK_CASE = "n = 12, 0.15 mm kerf: a neck narrower than every named feature"
+NECK_CHANGES = {"pattern.n_cell": 12, "fabrication.kerf_mm": 0.15, "fabrication.adhesive_inset_mm": 0.25,
+                "fabrication.comb.tooth_pitch_mm": 3.0, "fabrication.comb.tooth_depth_mm": 1.5,
+                "fabrication.comb.side_clearance_mm": 0.3}
+
+
 # Designs whose maps hold every class the map draws, each on a few points of its grid: cuts on the
 # bed, cuts on a larger bed only, and a refusal from each stage of the cut (the as-built plan, the
 # kerf features, the layers as built, the shop plan's pins).
@@ -222,6 +232,7 @@ MAP_CASES = {
     "0.3 mm kerf: a feature below the kerf": (_prototype, {"fabrication.kerf_mm": 0.3}, [40.0], [0.7]),
     "0.5 mm head clearance: the head strikes the pins": (_prototype, {"fabrication.head_clearance_mm": 0.5},
                                                         [40.0], [0.25]),
+    NECK_CASE: (_theory, NECK_CHANGES, [79.0], [36.0 / 79.0]),
 }
 
 
@@ -251,3 +262,18 @@ def test_the_map_cases_hold_every_class_they_are_named_for(map_points):
     seen = {p.reason for _, points in map_points.values() for p in points}
     assert seen == {None, LARGER_BED, "PET not bonded on both sides", "no room for adhesive",
                     "fold beyond the thickness rule", "feature below the kerf", "laser head strikes the pins"}
+
+
+def test_the_neck_case_refuses_a_neck_while_every_named_feature_is_twice_the_kerf(map_points):
+    # what makes the case worth comparing: the refusal comes from the tidied geometry, not from any
+    # width a design file names (the comb gaps from the as-built plan, the rest from the design)
+    from leaffab.asbuilt import solve
+    from leaffab.asbuilt.design_space import variant
+
+    design, (point,) = map_points[NECK_CASE]
+    assert point.reason == "feature below the kerf" and "a neck of panel" in point.message
+    comb, kerf = design.fabrication.comb, design.fabrication.kerf_mm
+    plan = solve(variant(design, point.L1_mm, point.L2_mm), cache=None).require_plan()
+    gaps = [g.gap_mm for by_layer in plan.gaps.values() for g in by_layer.values()]
+    named = [comb.side_clearance_mm, comb.tooth_pitch_mm - comb.side_clearance_mm, comb.tooth_depth_mm, *gaps]
+    assert min(named) >= 2 * kerf, named
