@@ -15,6 +15,7 @@ def register(sub) -> None:
     common.add_design_argument(p)
     common.add_calibration_arguments(p)
     common.add_ball_mass_argument(p)
+    common.add_drops_fit_argument(p)
     p.add_argument("--band", action="store_true", help="add the bands of both ends (leaffab window --band; ~10 s)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(run=run)
@@ -62,17 +63,23 @@ def summary(pred) -> str:
 
 def run(args) -> int:
     from leaffab.asbuilt import solve
+    from leaffab.dropfit.use import fitted_drop_inputs
     from leaffab.dynamics.answer import answer_keys, inputs_from_args, window_document
     from leaffab.prediction.threshold import predict
 
-    design = common.load(args)
+    design, fit = common.drops_fit(args, common.load(args))
     ab = solve(design)  # one laminate as cut for h* and the drop model
-    inputs = inputs_from_args(args, design, as_built=ab)
+    inputs = fitted_drop_inputs(inputs_from_args(args, design, as_built=ab), fit)
     pred = predict(design, inputs.calibration, ball_mass_g=args.ball_mass, as_built=ab)
     doc = window_document(design, inputs, band=args.band, progress=common.progress)
     if args.json:
-        common.print_json({**pred.to_json_dict(), **answer_keys(doc)})
+        out = {**pred.to_json_dict(), **answer_keys(doc)}
+        if fit is not None:
+            out["drops_fit"] = fit.label_json()
+        common.print_json(out)
     else:
         print(answer(pred, doc))
         print(summary(pred))
+        if fit is not None:
+            print(f"  drops fit         {fit.summary()}")
     return 0

@@ -393,6 +393,12 @@ def design_from_dict(data: dict, *, source: Path | None = None) -> Design:
                                    "without case, like file names on macOS and Windows)")
 
     dynamics = DynamicsSpec(**simple("dynamics"))
+    if dynamics.drops_fit is not None:
+        if not dynamics.drops_fit.strip():
+            raise LeaffabError(f"{where}: [dynamics] drops_fit: expected a file path, got an empty string")
+        fit_path = Path(dynamics.drops_fit)
+        base = source.parent if source is not None else Path.cwd()
+        dynamics = replace(dynamics, drops_fit=fit_path if fit_path.is_absolute() else (base / fit_path).resolve())
     laser = _laser_settings(data.get("laser"), where)
 
     calibration = None
@@ -482,7 +488,10 @@ def dump_design(design: Design, *, relative_to: Path | None = None) -> str:
                    "clearance_mm": pet.clearance_mm, "strip_width_mm": pet.strip_width_mm,
                    "bond_peel_N_per_mm": pet.bond_peel_N_per_mm})
     emit("[ball]", {key.name: getattr(design.ball, key.name) for key in SECTIONS_BY_NAME["ball"].keys})
-    emit("[dynamics]", {key.name: getattr(design.dynamics, key.name) for key in SECTIONS_BY_NAME["dynamics"].keys})
+    dyn = {key.name: getattr(design.dynamics, key.name) for key in SECTIONS_BY_NAME["dynamics"].keys}
+    if dyn.get("drops_fit") is not None and relative_to is not None and Path(dyn["drops_fit"]).is_absolute():
+        dyn["drops_fit"] = Path(os.path.relpath(dyn["drops_fit"], Path(relative_to).resolve())).as_posix()
+    emit("[dynamics]", dyn)
     f = design.fabrication
     emit("[fabrication]", {"kerf_mm": f.kerf_mm, "sheet_mm": list(f.sheet_mm), "fold_margin_deg": f.fold_margin_deg,
                            "adhesive_inset_mm": f.adhesive_inset_mm, "pin_diameter_mm": f.pin_diameter_mm,

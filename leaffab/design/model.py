@@ -122,6 +122,8 @@ class DynamicsSpec:
     plate_friction: float = 0.3
     plate_restitution: float = 0.3
     plate_restitution_speed_m_s: float = 1.0
+    drops_fit: Path | None = None
+    """FIT.json whose fitted values the commands use (docs/model.md §10); resolved against the design file's folder."""
 
 
 @dataclass(frozen=True)

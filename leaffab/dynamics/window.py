@@ -164,8 +164,10 @@ class Sensitivity:
                 "h_escape_m": self.h_escape_m}
 
 
-def band_cases(base_model, calibration=None, *, loss_range=None, design=None) -> list[tuple[str, str, dict]]:
-    """(input, change, drop_model keyword arguments) for each end of each uncertain input."""
+def band_cases(base_model, calibration=None, *, loss_range=None, design=None,
+               ranges: dict | None = None) -> list[tuple[str, str, dict]]:
+    """(input, change, drop_model keyword arguments) for each end of each uncertain input;
+    ``ranges`` (keyword -> (lo, hi)) replaces an input's plausible range (a fitted interval)."""
     from dataclasses import replace
 
     from leaffab.dynamics import defaults as D
@@ -190,7 +192,7 @@ def band_cases(base_model, calibration=None, *, loss_range=None, design=None) ->
                           (D.BALL_RESTITUTION, "restitution", base_model.restitution),
                           (D.PLATE_FRICTION, "friction", base_model.friction),
                           (D.PLATE_RESTITUTION, "plate_restitution", base_model.plate_restitution)):
-        for x in (inp.low, inp.high):
+        for x in (ranges or {}).get(kw, (inp.low, inp.high)):
             if x != base:
                 cases.append((kw, f"{base:g} -> {x:g}", {kw: x}))
     for inp, kind in ((D.PAPER_DENSITY, "paper"), (D.ADHESIVE_DENSITY, "adhesive")):
@@ -209,11 +211,11 @@ def _kind(layer):
 
 
 def sensitivity(build, base_model, base: Window, calibration=None, *, loss_range=None, design=None,
-                progress=lambda msg: None) -> list[Sensitivity]:
+                progress=lambda msg: None, ranges: dict | None = None) -> list[Sensitivity]:
     """Both window ends at each end of each uncertain input (:func:`band_cases`). ``build(**kw)``
     rebuilds the model (kwargs of :func:`leaffab.dynamics.model.drop_model`)."""
     out = []
-    for name, change, kw in band_cases(base_model, calibration, loss_range=loss_range, design=design):
+    for name, change, kw in band_cases(base_model, calibration, loss_range=loss_range, design=design, ranges=ranges):
         progress(f"window band: {name} {change}")
         ht, he = local_window(build(**kw), base)
         out.append(Sensitivity(name, change, ht, he))
