@@ -211,8 +211,8 @@ def _theory():
 
 # A neck that no named feature shows: every tooth, tooth side, tooth depth and comb gap is at least
 # twice the 0.15 mm kerf, yet near its corner F1 on the leaf's edge the tidied paper_bottom piece of
-# panel O-B12-F1-A1 narrows to about 0.12 mm, and the cut refuses it (docs/model.md §8). A map that judged a design from the named
-# features alone, however wide its margin, would call this design "cuts".
+# panel O-B12-F1-A1 narrows to about 0.12 mm, and the cut refuses it (docs/model.md §8). A map that
+# judged a design from the named features alone, with any margin up to 2x, would call it "cuts".
 NECK_CASE = "n = 12, 0.15 mm kerf: a neck narrower than every named feature"
 NECK_CHANGES = {"pattern.n_cell": 12, "fabrication.kerf_mm": 0.15, "fabrication.adhesive_inset_mm": 0.25,
                 "fabrication.comb.tooth_pitch_mm": 3.0, "fabrication.comb.tooth_depth_mm": 1.5,
