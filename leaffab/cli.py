@@ -251,6 +251,23 @@ def _run(argv: list[str] | None) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``leaffab`` console script; returns the exit status."""
+    code = _main(argv)
+    import leaffab
+
+    if leaffab.EARLY_SIGNALS is not None:  # the command itself, not a library caller
+        # The run has ended and said which set is on disk; a signal while the interpreter shuts
+        # down can change nothing there, and would end the process silently with another status.
+        for name in ("SIGINT", "SIGTERM", "SIGHUP"):
+            sig = getattr(signal, name, None)
+            if sig is not None:
+                try:
+                    signal.signal(sig, signal.SIG_IGN)
+                except (ValueError, OSError):
+                    pass
+    return code
+
+
+def _main(argv: list[str] | None) -> int:
     previous_disable = logging.root.manager.disable
     try:
         with warnings.catch_warnings(), _signals_as_exceptions():
