@@ -6,10 +6,8 @@ loopback server."""
 from __future__ import annotations
 
 import io
-import shutil
 import subprocess
 import sys
-import time
 import zipfile
 from dataclasses import replace
 from pathlib import Path
@@ -20,28 +18,9 @@ pytest.importorskip("starlette")
 pytest.importorskip("uvicorn")
 sync_api = pytest.importorskip("playwright.sync_api")
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+from _browser import CHROMIUM, FLAGS, settle, wait_for  # noqa: E402
+
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium (Debian package 'chromium') not installed")
-
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-         "--disable-component-update", "--no-first-run", "--disable-sync"]
-
-
-def wait_for(page, expression: str, timeout_s: float = 60.0):
-    """Poll a JS expression (the page's CSP forbids the eval that Playwright's wait_for_function uses)."""
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        value = page.evaluate(expression)
-        if value:
-            return value
-        time.sleep(0.02)
-    raise AssertionError(f"timed out waiting for {expression}")
-
-
-def settle(page, what: str = "Layers"):
-    """Wait until the page has shown the views (``Views``) or everything (``Layers``) of its latest
-    change."""
-    wait_for(page, f"window.leaffab && window.leaffab.timings.length > 0 && !window.leaffab.pending{what}")
 
 
 @pytest.fixture(scope="module")
