@@ -104,6 +104,23 @@ def check_regular(path: str | Path, *, what: str) -> os.stat_result:
     return st
 
 
+def read_json_document(path: str | Path, *, what: str, kind: str, max_bytes: int = MAX_INPUT_BYTES):
+    """The parsed JSON of input file ``path`` (a "calibration file" that is a leaffab ``kind``, say
+    "calibration"); one line naming the file when it is not UTF-8, not JSON, nested too deeply or
+    holds an integer past Python's 4,300-digit limit."""
+    import json
+
+    p = Path(path)
+    try:
+        return json.loads(read_input(p, what=what, max_bytes=max_bytes).decode("utf-8"))
+    except UnicodeDecodeError:
+        raise LeaffabError(f"{p}: not a JSON {what} (not UTF-8 text)") from None
+    except RecursionError:
+        raise LeaffabError(f"{p}: not a leaffab {kind} (nested too deeply)") from None
+    except ValueError as exc:  # JSONDecodeError, or an integer past Python's 4,300-digit limit
+        raise LeaffabError(f"{p}: not a JSON {what}: {str(exc)[:120]}") from None
+
+
 def read_input(path: str | Path, *, what: str, max_bytes: int = MAX_INPUT_BYTES) -> bytes:
     """The bytes of input file ``path``; ``what`` names it in errors ("design file", "data file").
 

@@ -7,7 +7,6 @@ it is named by, and the commands label their results as coming from a fit.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,17 +44,10 @@ limit is that of a CAL.json."""
 def read_fit(path) -> DropsFit:
     """FIT.json from ``leaffab drops fit -o``; one-line errors naming the file and key."""
     from leaffab.dropfit.params import BY_NAME
-    from leaffab.inputfiles import read_input
+    from leaffab.inputfiles import read_json_document
 
     p = Path(path)
-    try:
-        doc = json.loads(read_input(p, what="drops fit file", max_bytes=MAX_FIT_JSON_BYTES).decode("utf-8"))
-    except UnicodeDecodeError:
-        raise LeaffabError(f"{p}: not a JSON drops fit file (not UTF-8 text)") from None
-    except RecursionError:
-        raise LeaffabError(f"{p}: not a leaffab drops fit (nested too deeply)") from None
-    except ValueError as exc:  # JSONDecodeError, or an integer past Python's 4,300-digit limit
-        raise LeaffabError(f"{p}: not a JSON drops fit file: {str(exc)[:120]}") from None
+    doc = read_json_document(p, what="drops fit file", kind="drops fit", max_bytes=MAX_FIT_JSON_BYTES)
     if not isinstance(doc, dict) or doc.get("kind") != "leaffab drops fit":
         raise LeaffabError(f"{p}: not a leaffab drops fit (expected the JSON that 'leaffab drops fit -o' writes)")
     params = doc.get("params")

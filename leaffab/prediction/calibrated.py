@@ -7,14 +7,13 @@ minus that angle.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 from leaffab.design import CreaseSpec, Design
 from leaffab.errors import LeaffabError
-from leaffab.inputfiles import check_regular, read_input
+from leaffab.inputfiles import check_regular, read_json_document
 
 SECTION_OF_ROLE = {"boundary": "boundary", "main_inner": "main", "main_outer": "main", "sub": "sub"}
 _SIGN = {"boundary": -1.0, "main": 1.0, "sub": 1.0}  # main: inner valley rests at +r, outer at -r
@@ -109,14 +108,7 @@ MAX_CAL_JSON_BYTES = 16 * 1024 * 1024
 def read_cal_json(path: Path) -> dict:
     """The JSON object of a CAL.json file; one line naming it when it is no such object (not UTF-8,
     not JSON, nested too deeply, an integer of thousands of digits)."""
-    try:
-        obj = json.loads(read_input(path, what="calibration file", max_bytes=MAX_CAL_JSON_BYTES).decode("utf-8"))
-    except UnicodeDecodeError:
-        raise LeaffabError(f"{path}: not a JSON calibration file (not UTF-8 text)") from None
-    except RecursionError:
-        raise LeaffabError(f"{path}: not a leaffab calibration (nested too deeply)") from None
-    except ValueError as exc:  # JSONDecodeError, or an integer past Python's 4,300-digit limit
-        raise LeaffabError(f"{path}: not a JSON calibration file: {str(exc)[:120]}") from None
+    obj = read_json_document(path, what="calibration file", kind="calibration", max_bytes=MAX_CAL_JSON_BYTES)
     if not isinstance(obj, dict):
         raise LeaffabError(f"{path}: not a leaffab calibration (expected a JSON object)")
     return obj
