@@ -118,6 +118,9 @@ def test_report_headline_gives_the_window_and_h_star_and_judges_the_papers_drop(
     pred = data["prediction"]
     assert pred["h_trigger_m"] == window_doc["h_trigger_m"]
     assert pred["calibration_synthetic"] is True
+    # the contract's keys also at the top of report.json, as in predict --json
+    assert data["h_trigger_m"] == window_doc["h_trigger_m"] and data["h_escape_m"] == window_doc["h_escape_m"]
+    assert data["calibration_synthetic"] is True and data["escape_search_limit_m"] > 1.0
     assert data["window"]["paper"]["verdict"].startswith("the paper's 360 mm grasp lies")
     html = (tmp_path / "r.html").read_text()
     headline = html.split('<div class="headline">', 1)[1].split("</div>", 1)[0]

@@ -527,6 +527,11 @@ def make_report(design: Design, *, calibration=None, calibration_result=None, dr
         from leaffab.dynamics.answer import answer_keys
 
         data["prediction"].update(answer_keys(window))
+    if window is not None:
+        from leaffab.dynamics.answer import answer_keys
+
+        # the drop answer also at the top of report.json, where predict --json has it
+        data.update(answer_keys(window))
     headline, agreement = _headline(pred, drops, calibration, not_bistable, window, synthetic)
     if notes:
         headline += "".join(f" <strong>Note:</strong> {H.esc(n)}." for n in notes)
