@@ -22,8 +22,12 @@ def _rings(path):
 
 def _faults(path, kerf_mm):
     """(collinear vertices, edges < 0.01 mm, barbs narrower than the kerf, vertices) of one file."""
+    return _ring_faults(_rings(path), kerf_mm)
+
+
+def _ring_faults(rings, kerf_mm):
     collinear = short = barbs = vertices = 0
-    for c in _rings(path):
+    for c in rings:
         vertices += len(c)
         prev, nxt = np.roll(c, 1, 0), np.roll(c, -1, 0)
         a, b = c - prev, nxt - c
@@ -78,13 +82,23 @@ def test_written_outlines_have_no_collinear_vertices_short_edges_or_barbs(out, l
 
 
 def test_without_the_hygiene_step_the_checks_find_the_litter_and_more_vertices(out, raw):
-    # the checks above can fail: the raw top paper has collinear vertices, micrometre edges and the
-    # barbs at the inner panel corners next to A
-    collinear, short, barbs, n_raw = _faults(raw / "paper_top.dxf", KERF_MM)
-    assert collinear > 100 and short > 0 and barbs > 0
+    # the checks above can fail: the raw top paper has collinear vertices and the barbs at the inner
+    # panel corners next to A (the crease cuts are drawn in their own frames, as unions of
+    # axis-parallel boxes, and leave no micrometre edges there: the next test shows that check failing)
+    collinear, _short, barbs, n_raw = _faults(raw / "paper_top.dxf", KERF_MM)
+    assert collinear > 100 and barbs > 0
     for layer in LAYERS:
         assert _faults(out / f"{layer}.dxf", KERF_MM)[3] <= _faults(raw / f"{layer}.dxf", KERF_MM)[3], layer
     assert _faults(out / "paper_top.dxf", KERF_MM)[3] < n_raw
+
+
+def test_the_short_edge_check_counts_an_edge_of_a_micrometre():
+    # a 10 mm square whose corner is cut by a 1 um edge at 45 deg (no collinear vertex, no barb of
+    # 0.1 mm width: the edge's triangle is 0.7 um wide)
+    d = 1e-3 / np.sqrt(2)
+    ring = np.array([(0.0, 0.0), (10.0, 0.0), (10.0, 10.0 - d), (10.0 - d, 10.0), (0.0, 10.0)])
+    collinear, short, _barbs, vertices = _ring_faults([ring], KERF_MM)
+    assert (collinear, short, vertices) == (0, 1, 5)
 
 
 @pytest.mark.parametrize("n, L1, L2, kerf", [(7, 50.0, 36.0, 0.06), (6, 80.0, 40.0, 0.15), (5, 90.0, 50.0, 0.0)])

@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
@@ -107,15 +108,42 @@ def column_kinds(layout: CombLayout) -> tuple[str, ...]:
 
 
 def crease_cut(frame, layout: CombLayout, *, gap_mm: float, depth_mm: float, side_clearance_mm: float,
-               extend_start_mm: float, extend_end_mm: float, teeth: bool = True) -> Polygon:
+               extend_start_mm: float, extend_end_mm: float, teeth: bool = True, memo: dict | None = None) -> Polygon:
     """The region a paper layer loses along one crease (pattern frame): gaps of every column and
     the side slots where the owner changes; with ``teeth`` False (a layer inside the fold) one
     straight set-back ``gap_mm`` wide. ``extend_*`` carry the cut past a free end so it severs the
-    layer there."""
+    layer there.
+
+    The cut is drawn in the crease's own frame (:func:`crease_cut_local`) and placed on the crease.
+    ``memo`` (a dict the caller keeps for one laminate) holds the frame-local cuts already drawn:
+    the n cells of a leaf repeat each crease, whose local cut then differs only by rounding
+    (lengths and column boundaries agree to 1e-9 mm, the key), so it is drawn once per cell-type."""
+    args = dict(gap_mm=gap_mm, depth_mm=depth_mm, side_clearance_mm=side_clearance_mm,
+                extend_start_mm=extend_start_mm, extend_end_mm=extend_end_mm, teeth=teeth)
+    if memo is None:
+        local = crease_cut_local(frame.length_mm, layout, **args)
+    else:
+        key = (_r(frame.length_mm), tuple(map(_r, layout.boundaries)), tuple(map(_r, layout.s_range)),
+               *(_r(v) if isinstance(v, float) else v for v in args.values()))
+        local = memo.get(key)
+        if local is None:
+            local = memo[key] = crease_cut_local(frame.length_mm, layout, **args)
+    return shapely.transform(local, lambda sy: frame.to_global(sy[:, 0], sy[:, 1]))
+
+
+def _r(x: float) -> float:
+    return round(float(x), 9)
+
+
+def crease_cut_local(length_mm: float, layout: CombLayout, *, gap_mm: float, depth_mm: float,
+                     side_clearance_mm: float, extend_start_mm: float, extend_end_mm: float,
+                     teeth: bool = True) -> Polygon:
+    """:func:`crease_cut` in the crease's frame (``s`` along it from its first vertex, ``y``
+    across it towards the left panel) for a crease ``length_mm`` long."""
     if not teeth:
         layout = CombLayout((), layout.s_range)
     kinds = column_kinds(layout)
-    bounds = (-extend_start_mm,) + layout.boundaries + (frame.length_mm + extend_end_mm,)
+    bounds = (-extend_start_mm,) + layout.boundaries + (length_mm + extend_end_mm,)
     rects = []  # (s0, s1, y0, y1) in the crease frame
     for k, kind in enumerate(kinds):
         eL, eR = state_edges(kind, gap_mm, depth_mm)
@@ -132,7 +160,7 @@ def crease_cut(frame, layout: CombLayout, *, gap_mm: float, depth_mm: float, sid
             if left_edge - right_edge < sc:
                 lo, hi = sorted((left_edge, right_edge))
                 rects.append((c - sc / 2, c + sc / 2, lo - sc, hi + sc))
-    return shapely.union_all(frame.rects(rects))
+    return shapely.union_all(shapely.box(*np.asarray(rects, dtype=float)[:, [0, 2, 1, 3]].T))
 
 
 def band_half_width_mm(gaps: dict[str, float], toothed: dict[str, bool], depth_mm: float) -> float:
@@ -141,5 +169,6 @@ def band_half_width_mm(gaps: dict[str, float], toothed: dict[str, bool], depth_m
     return max(depth_mm + g if toothed[k] else g / 2 for k, g in gaps.items())
 
 
-__all__ = ["CombLayout", "band_half_width_mm", "column_kinds", "comb_layout", "crease_cut", "state_edges",
+__all__ = ["CombLayout", "band_half_width_mm", "column_kinds", "comb_layout", "crease_cut", "crease_cut_local",
+           "state_edges",
            "tooth_zone"]

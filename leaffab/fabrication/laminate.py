@@ -137,12 +137,13 @@ def crease_laminate(plan, strips, *, extend: dict, names: PartNames, liner: bool
     liners = liner_layers(stack)
     pet_glue = pet_adhesive_names(stack)
     layers = []
+    cut_memo: dict = {}  # frame-local crease cuts, shared by the cells and the paper layers
     for s in stack:
         if s.role == "panel":
             cuts = [crease_cut(f, plan.layouts[f.crease], gap_mm=plan.gaps[f.crease][s.name].gap_mm,
                                depth_mm=comb.tooth_depth_mm, side_clearance_mm=comb.side_clearance_mm,
                                extend_start_mm=extend[f.crease][0], extend_end_mm=extend[f.crease][1],
-                               teeth=plan.toothed[f.crease][s.name])
+                               teeth=plan.toothed[f.crease][s.name], memo=cut_memo)
                     for f in frames]
             layers.append(LayerCut(s, panel_pieces(s.name, outline, faces, cuts, names=names.panels), names.panels))
         elif s.role == "adhesive" and s.name in pet_glue:

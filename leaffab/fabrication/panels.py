@@ -21,12 +21,19 @@ def panel_pieces(layer_name: str, outline: Polygon, faces: list[Polygon], cuts: 
     rest = outline.difference(shapely.union_all(cuts))
     parts = [p for p in getattr(rest, "geoms", [rest]) if not p.is_empty]
     owner: dict[int, list[Polygon]] = {}
-    face_array = np.asarray(faces, dtype=object)
+    tree = shapely.STRtree(faces)
+    centres = shapely.get_coordinates(shapely.centroid(tree.geometries))
     for p in parts:
-        # the same intersection areas as one call per face, in one vectorised call; a face that
-        # does not touch the piece has area 0 either way
-        areas = shapely.area(shapely.intersection(p, face_array)).tolist()
-        owner.setdefault(max(range(len(faces)), key=areas.__getitem__), []).append(p)
+        # a piece holding exactly one panel's centre is that panel's (the cuts are bands along the
+        # creases, far from a panel's centre); any other piece goes to the first panel of largest
+        # overlap, among the panels whose boxes meet it (any other overlaps it with area 0)
+        held = np.flatnonzero(shapely.contains_xy(p, centres[:, 0], centres[:, 1]))
+        if len(held) == 1:
+            owner.setdefault(int(held[0]), []).append(p)
+            continue
+        near = np.sort(tree.query(p))
+        areas = shapely.area(shapely.intersection(p, tree.geometries.take(near))).tolist()
+        owner.setdefault(int(near[max(range(len(near)), key=areas.__getitem__)]), []).append(p)
     if len(parts) != len(faces) or len(owner) != len(faces):
         names = names or [f"panel {i + 1}" for i in range(len(faces))]
         missing = ", ".join(names[i] for i in range(len(faces)) if i not in owner)
