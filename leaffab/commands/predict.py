@@ -45,7 +45,8 @@ def summary(pred) -> str:
     lines = [
         f"  quasi-static h*   {pred.threshold_height_m * 1000:.1f} mm (the energy barrier alone: a lower bound)",
         f"  95 % interval     {lo * 1000:.1f} .. {hi * 1000:.1f} mm"
-        + ("" if cal is not None else " (no calibration: the design's own values, no uncertainty)"),
+        + (" (the calibration fit's standard errors only)" if cal is not None
+           else " (no calibration: the design's own values, no uncertainty)"),
         f"  dE_g (trigger)    {pred.delta_E_g_J * 1000:.3f} mJ " + _which(pred),
         f"  dE_r (release)    {pred.delta_E_r_J * 1000:.3f} mJ",
         f"  xi                {pred.xi:+.4f}",

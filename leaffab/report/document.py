@@ -80,13 +80,15 @@ def _headline(pred, drops, calibration, not_bistable, window=None, synthetic=Fal
                    f" and <strong>is held up to at least {_mm(window['escape_search_limit_m'])}</strong> (no drop up "
                    "to the search limit escapes; the model is axisymmetric and cannot show a ball leaving sideways)")
                 + f" (drop model, docs/model.md §9). The quasi-static bound is h* = {_mm(pred.threshold_height_m)} "
-                f"(95 % interval {_mm(lo)} to {_mm(hi)}): the energy barrier alone, dE_g = {_mJ(pred.delta_E_g_J)} "
+                f"(95 % interval {_mm(lo)} to {_mm(hi)}, from the calibration fit's standard errors only): the "
+                f"energy barrier alone, dE_g = {_mJ(pred.delta_E_g_J)} "
                 f"({_barrier_source(pred)}); dE_r = {_mJ(pred.delta_E_r_J)}, xi = {pred.xi:+.3f}." + flag)
     else:
         text = (f"A <strong>{pred.ball_mass_g:g} g</strong> ball dropped from at least "
                 f"<strong>h* = {_mm(pred.threshold_height_m)}</strong> triggers the grasp "
                 f"(95 % interval {_mm(lo)} to {_mm(hi)}"
-                + ("" if calibration is not None else "; no calibration uncertainty: the design's own values")
+                + (", from the calibration fit's standard errors only" if calibration is not None
+                   else "; no calibration uncertainty: the design's own values")
                 + f"). Barrier to trigger dE_g = {_mJ(pred.delta_E_g_J)} ({_barrier_source(pred)}), to release "
                 f"dE_r = {_mJ(pred.delta_E_r_J)}, xi = {pred.xi:+.3f}." + flag)
     if not drops:
