@@ -130,6 +130,38 @@ def test_predict_and_tune_label_what_they_took_from_the_fit(fitted, run_cli, tmp
     assert load_design(tuned).dynamics.loss_factor is None
 
 
+def test_design_for_with_the_fit_evaluates_with_it_and_its_designs_name_it(fitted, run_cli, tmp_path):
+    from leaffab.design import load_design
+
+    _, _, out, doc, _ = fitted
+    one_design = ["--object-mass", "22.3", "--object-radius", "35", "--drop-height", "780",
+                  "--fix", "pattern.L1_mm=70", "--fix", "pattern.L2_mm=30", "--fix", "pattern.outer_length_mm=70",
+                  "--fix", 'pet.creases=["boundary"]', "--fix", "pattern.n_cell=8", "--fix", "pet.cut_length_mm=1.5",
+                  "--range", "pet.gap_mm=8:8", "--samples", "1", "--top", "1", "--workers", "1"]
+    code, _, err = run_cli("design-for", *one_design, "--drops-fit", out, "-o", tmp_path / "df")
+    assert code == 0, err
+    found = json.loads((tmp_path / "df" / "design-for.json").read_text())
+    fitted_loss = doc["params"]["dynamics.loss_factor"]["value"]
+    assert found["drops_fit"]["file"] == str(out) and found["loss_factor"] == fitted_loss
+    assert found["loss_factor_source"].startswith("fitted to drops")
+    # the written design names the fit rather than holding its values as its own (as tune's do) ...
+    written = tmp_path / "df" / found["designs"][0]["file"]
+    assert load_design(written).dynamics.drops_fit == out.resolve()
+    assert load_design(written).dynamics.loss_factor is None
+    # ... and `leaffab window` on it, applying the fit by itself, finds the window design-for ranked
+    code, stdout, err = run_cli("window", written, "--json")
+    assert code == 0, err
+    window = json.loads(stdout)
+    assert window["loss_factor"] == fitted_loss
+    assert window["h_trigger_m"] == found["designs"][0]["h_trigger_m"]
+    # without the fit the same leaf has another window: the fit changed the answer
+    plain = tmp_path / "plain.toml"
+    plain.write_text("\n".join(line for line in written.read_text().splitlines() if not line.startswith("drops_fit")))
+    code, stdout, err = run_cli("window", plain, "--json")
+    assert code == 0, err
+    assert json.loads(stdout)["h_trigger_m"] != window["h_trigger_m"]
+
+
 def test_the_report_shows_the_drops_the_fitted_probabilities_and_fitted_against_default(fitted, run_cli, tmp_path):
     _, _, out, doc, _ = fitted
     html = tmp_path / "r.html"

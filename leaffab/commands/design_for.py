@@ -30,6 +30,7 @@ def register(sub) -> None:
     p.add_argument("--range", action="append", default=[], metavar="KEY=LO:HI[:STEP]",
                    help="search a value over another range (pattern.L2_mm and pattern.outer_length_mm as multiples of "
                    "L1); repeatable")
+    common.add_drops_fit_argument(p)
     p.add_argument("--top", type=int, default=3, metavar="K", help="how many designs to write (default 3)")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
     p.add_argument("--json", action="store_true", help="print design-for.json to standard output")
@@ -122,9 +123,20 @@ def run(args) -> int:
     from leaffab.prediction.design_pet import design_pet_values
     from leaffab.sweep.evaluate import from_drop_inputs
 
-    # As `leaffab drop` resolves the written files: the stack's own [calibration], if it has one.
-    drop_inputs = inputs_from_args(SimpleNamespace(calibration=None, no_calibration=False), base)
+    # As `leaffab drop` resolves the written files: the stack's own [calibration], if it has one,
+    # and the drops fit (--drops-fit, else the stack's [dynamics] drops_fit) with its values in place
+    # (docs/model.md §10); each design is evaluated with them and names the fit, as tune's do.
+    from leaffab.dropfit.use import fitted_drop_inputs
+    from leaffab.sweep.keys import with_values
+
+    fitted_base, fit = common.drops_fit(args, base)
+    drop_inputs = fitted_drop_inputs(inputs_from_args(SimpleNamespace(calibration=None, no_calibration=False),
+                                                      fitted_base), fit)
     cal, eta, src = drop_inputs.calibration, drop_inputs.loss_factor, drop_inputs.loss_source
+    eval_data, written_data = base_data, base_data
+    if fit is not None:
+        eval_data = with_values(base_data, {**fit.values, "dynamics.drops_fit": str(fit.path.resolve())})
+        written_data = with_values(base_data, {"dynamics.drops_fit": str(fit.path.resolve())})
     if cal is not None:
         pet_values = (cal.kappa_per_width, cal.rest_angle_deg)
     else:
@@ -161,29 +173,42 @@ def run(args) -> int:
 
     workers = args.workers if args.workers is not None else available_cpus()
     with Engine(workers=workers, scheduler=args.scheduler) as engine:
-        evaluator = Evaluator(space=space, base_data=base_data, base_source=str(base_path),
+        evaluator = Evaluator(space=space, base_data=eval_data, base_source=str(base_path),
                               inputs=from_drop_inputs(drop_inputs), engine=engine,
                               drop_height_m=h, progress=common.progress(args))
         result = search(evaluator, settings, start_values=start)
 
     from leaffab.designfor.output import Query
 
-    b = base.ball
+    b = fitted_base.ball
     contact = {"modulus_MPa": b.modulus_MPa, "poisson_ratio": b.poisson_ratio, "restitution": b.restitution,
                "restitution_speed_m_s": b.restitution_speed_m_s}
+    fitted_ball = sorted(k for k in (fit.values if fit is not None else ()) if k.startswith("ball."))
+    contact_source = "the stack's [ball] values" + (
+        f", with {', '.join(fitted_ball)} fitted to the drops of {fit.path.name} (the ball dropped there)"
+        if fitted_ball else "")
     query = Query(mass, radius, h, bed, stack_name, contact, eta, src, None if cal is None else cal.to_json_dict(),
-                  drop_inputs.synthetic)
-    doc, files = _outputs(result, query, space, settings, base_data, str(base_path), Path(args.output))
+                  drop_inputs.synthetic, contact_source=contact_source)
+    extra = {} if fit is None else {"drops_fit": {**fit.label_json(), "note": DROPS_FIT_NOTE}}
+    doc, files = _outputs(result, query, space, settings, written_data, str(base_path), Path(args.output), extra=extra)
 
     atomic.publish_folder(Path(args.output), files, protect=protect)
     if args.json:
         common.print_json(doc)
         return 0
+    if fit is not None:
+        print(f"design-for: drop-model inputs {fit.summary()}")
     print(_summary(doc, args.output))
     return 0
 
 
-def _outputs(result, query, space, settings, base_data, base_source, outdir):
+DROPS_FIT_NOTE = ("the fitted values are used for every design searched: the crease loss factor belongs to the "
+                  "stack's PET laminate and the plate values to the card tips on the plate, so they carry over to "
+                  "other leaves of the same stack; fitted ball values describe the ball of those drops, which this "
+                  "object is taken to be")
+
+
+def _outputs(result, query, space, settings, base_data, base_source, outdir, *, extra=None):
     import json
     from dataclasses import replace
     from pathlib import Path
@@ -235,7 +260,7 @@ def _outputs(result, query, space, settings, base_data, base_source, outdir):
         "fails_first": result.fails_first if not feasible else None,
         "closest": closest,
         "object": {"mass_g": query.mass_g, "radius_mm": query.radius_mm, "contact": query.contact,
-                   "contact_source": "the stack's [ball] values"},
+                   "contact_source": query.contact_source},
         "drop_height_m": query.drop_height_m,
         "bed_mm": list(query.bed_mm),
         "stack": query.stack,
@@ -251,6 +276,7 @@ def _outputs(result, query, space, settings, base_data, base_source, outdir):
                    "fixed": {k: v for k, v in space.fixed.items() if not k.startswith(("design.", "ball.", "fabrication.sheet_mm"))},
                    "samples": settings.samples, "seed": settings.seed, "starts": settings.starts,
                    "max_evaluations": settings.max_evaluations, "relative_band_widths": result.widths},
+        **(extra or {}),
     }
     files["design-for.json"] = (json.dumps(doc, indent=2, allow_nan=False) + "\n").encode("utf-8")
     files["design-for.html"] = html_page(doc, pattern_svgs=svgs).encode("utf-8")
@@ -270,7 +296,7 @@ def _summary(doc: dict, outdir: str) -> str:
     head = (f"design-for: a {q['mass_g']:g} g object of radius {q['radius_mm']:g} mm from {doc['drop_height_m'] * 1000:g} mm "
             f"on a {doc['bed_mm'][0]:g} x {doc['bed_mm'][1]:g} mm bed: {doc['evaluated']} designs evaluated "
             f"({doc['banded']} banded)")
-    lines = [head, "  contact properties of the object: the stack's [ball] ("
+    lines = [head, f"  contact properties of the object: {q['contact_source']} ("
              + ", ".join(f"{k} = {v:g}" for k, v in q["contact"].items()) + ")"]
     if not doc["designs"]:
         c = doc["closest"]

@@ -23,11 +23,13 @@ class Query:
     bed_mm: tuple[float, float]
     stack: str
     contact: dict
-    """The object's contact properties, taken from the stack's [ball] (key -> value)."""
+    """The object's contact properties, taken from the stack's [ball] (key -> value), or fitted to
+    drops (``contact_source`` says which)."""
     loss_factor: float | None
     loss_source: str | None
     calibration: dict | None
     synthetic: bool = False
+    contact_source: str = "the stack's [ball] values"
 
 
 def _mm(v) -> str:
@@ -120,7 +122,8 @@ def toml_text(design, c, *, rank: int, count: int, query: Query, space, relative
         lines.append(f"# Leaf {r['leaf_mass_g']:.2f} g, {r['leaf_width_mm']:.0f} x {r['leaf_height_mm']:.0f} mm flat.")
     if not r.get("cuts"):
         lines.append("# It does not cut on the bed: " + (r.get("refusal") or "refused"))
-    lines += ["# [ball] is the object: its mass and radius as given; its contact properties are the stack's "
+    lines += ["# [ball] is the object: its mass and radius as given; its contact properties are "
+              + query.contact_source.removesuffix(" values") + ": "
               + ", ".join(f"{k} = {val:g}" for k, val in query.contact.items()) + ".", ""]
     searched = {var.key: var for var in space.variables}
     out = []
@@ -229,8 +232,8 @@ def html_page(doc: dict, *, pattern_svgs: dict[str, bytes]) -> str:
         "rewards the window that is both wide and well known.</p>"
         f"<p>The band of each end: {H.esc(doc['band'])}. Where no h_escape is found up to the search limit "
         "(3 h_trigger) the limit stands in for it with the trigger band's relative width: that margin is a lower bound.</p>"
-        f"<p>The object: {q['mass_g']:g} g, radius {q['radius_mm']:g} mm. Its contact properties are the stack's [ball] "
-        f"values: {H.esc(', '.join(f'{k} = {v:g}' for k, v in q['contact'].items()))}. Crease loss factor "
+        f"<p>The object: {q['mass_g']:g} g, radius {q['radius_mm']:g} mm. Its contact properties are "
+        f"{H.esc(q['contact_source'])}: {H.esc(', '.join(f'{k} = {v:g}' for k, v in q['contact'].items()))}. Crease loss factor "
         f"{format(doc['loss_factor'], '.3g') if doc['loss_factor'] is not None else 'the default'} "
         f"({H.esc(doc['loss_factor_source'] or 'the model default')}).</p>")
     if doc.get("calibration_synthetic"):

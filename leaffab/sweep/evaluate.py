@@ -45,11 +45,17 @@ class Inputs:
     band: bool = False
     loss_range: tuple[float, float] | None = None
     synthetic: bool = False
+    fitted_ranges: tuple = ()
+    """(drop-model keyword, (lo, hi)) of the inputs fitted to drops: their band uses the fitted
+    interval (docs/model.md §10)."""
 
     def identity(self) -> dict:
         cal = None if self.calibration is None else self.calibration.to_json_dict()
-        return {"calibration": cal, "loss_factor": self.loss_factor, "band": self.band,
-                "loss_range": None if self.loss_range is None else list(self.loss_range), "synthetic": self.synthetic}
+        out = {"calibration": cal, "loss_factor": self.loss_factor, "band": self.band,
+               "loss_range": None if self.loss_range is None else list(self.loss_range), "synthetic": self.synthetic}
+        if self.fitted_ranges:  # absent otherwise, so a store written before keeps its identity
+            out["fitted_ranges"] = [[k, list(r)] for k, r in self.fitted_ranges]
+        return out
 
     def drop_inputs(self):
         """The drop model's inputs (:class:`leaffab.dynamics.answer.DropInputs`)."""
@@ -57,13 +63,14 @@ class Inputs:
         from leaffab.dynamics.answer import DropInputs
 
         loss_range = self.loss_range or (D.LOSS_FACTOR_GUESS.low, D.LOSS_FACTOR_GUESS.high)
-        return DropInputs(self.calibration, self.loss_factor, self.loss_source, tuple(loss_range), self.synthetic)
+        return DropInputs(self.calibration, self.loss_factor, self.loss_source, tuple(loss_range), self.synthetic,
+                          fitted_ranges=tuple(self.fitted_ranges))
 
 
 def from_drop_inputs(d, *, band: bool = False) -> Inputs:
     """:class:`Inputs` from a resolved :class:`leaffab.dynamics.answer.DropInputs`."""
     return Inputs(calibration=d.calibration, loss_factor=d.loss_factor, loss_source=d.loss_source, band=band,
-                  loss_range=tuple(d.loss_range), synthetic=d.synthetic)
+                  loss_range=tuple(d.loss_range), synthetic=d.synthetic, fitted_ranges=tuple(d.fitted_ranges))
 
 
 @dataclass(frozen=True)
@@ -230,7 +237,8 @@ def _band(design, drop, model, window, cache):
         cal = kw.pop("calibration", drop.calibration)
         return build_model(design, replace(drop, calibration=cal), cache=cache, **kw)
 
-    rows = sensitivity(build, model, window, drop.calibration, loss_range=drop.loss_range, design=design)
+    rows = sensitivity(build, model, window, drop.calibration, loss_range=drop.loss_range, design=design,
+                       ranges=dict(drop.fitted_ranges))
 
     def pair(base, key):
         if base is None:
