@@ -162,6 +162,21 @@ def test_design_for_with_the_fit_evaluates_with_it_and_its_designs_name_it(fitte
     assert json.loads(stdout)["h_trigger_m"] != window["h_trigger_m"]
 
 
+def test_sweep_with_the_fit_gives_each_row_the_window_of_window_with_the_fit(fitted, run_cli, tmp_path):
+    from leaffab.sweep.store import read_table
+
+    _, _, out, doc, _ = fitted
+    spec = tmp_path / "spec.toml"
+    spec.write_text(f'base = "{PROTOTYPE.as_posix()}"\n[grid]\n"pet.gap_mm" = [11.5]\n')
+    code, stdout, err = run_cli("sweep", spec, "-o", tmp_path / "r.csv", "--workers", "1", "--drops-fit", out, "--json")
+    assert code == 0, err
+    assert json.loads(stdout)["drops_fit"]["file"] == str(out)
+    rows, _ = read_table(tmp_path / "r.csv")
+    code, stdout, err = run_cli("window", PROTOTYPE, "--drops-fit", out, "--json")
+    assert code == 0, err
+    assert rows[0]["h_trigger_m"] == json.loads(stdout)["h_trigger_m"] == doc["window"]["h_trigger_m"]
+
+
 def test_the_report_shows_the_drops_the_fitted_probabilities_and_fitted_against_default(fitted, run_cli, tmp_path):
     _, _, out, doc, _ = fitted
     html = tmp_path / "r.html"

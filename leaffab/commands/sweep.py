@@ -24,6 +24,7 @@ def register(sub) -> None:
     p.add_argument("--band", action="store_true",
                    help="also compute the band of both ends of each window (several windows per design)")
     common.add_calibration_arguments(p)
+    common.add_drops_fit_argument(p)
     p.add_argument("--batch", type=int, default=None, metavar="N",
                    help="rows per checkpoint file (default 8): a killed run loses at most the unfinished ones")
     p.add_argument("--plot", metavar="FILE", help="draw the maps of the results (.png, .svg or .pdf)")
@@ -70,7 +71,17 @@ def run(args) -> int:
 
     spec = read_spec(source)
     base = load_design(spec.base_path)
-    inputs = from_drop_inputs(inputs_from_args(args, base), band=args.band)
+    # a drops fit (--drops-fit, else the base's [dynamics] drops_fit) puts its values into the base
+    # design of every row (a swept key still overrides them) and its intervals into the band
+    from dataclasses import replace
+
+    from leaffab.dropfit.use import fitted_drop_inputs
+    from leaffab.sweep.keys import with_values
+
+    fitted_base, fit = common.drops_fit(args, base)
+    inputs = from_drop_inputs(fitted_drop_inputs(inputs_from_args(args, fitted_base), fit), band=args.band)
+    if fit is not None:
+        spec = replace(spec, base_data=with_values(spec.base_data, fit.values))
     workers = args.workers if args.workers is not None else available_cpus()
     protect = (source, *common.inputs(args, base))
     if args.plot:  # refused now if it is an input, not after the sweep
@@ -86,9 +97,13 @@ def run(args) -> int:
     doc = {"output": str(output), "rows": len(outcome.rows), "computed": outcome.computed, "reused": outcome.reused,
            "internal_errors": outcome.internal_errors, "cuts": sum(1 for r in outcome.rows if r["cuts"]),
            "columns": [name for name, _ in outcome.columns], "plot": args.plot}
+    if fit is not None:
+        doc["drops_fit"] = fit.label_json()
     if args.json:
         common.print_json(doc)
     else:
+        if fit is not None:
+            print(f"{source}: drop-model inputs {fit.summary()}")
         print(f"{source}: {doc['rows']} rows ({outcome.computed} evaluated now on {where}, {outcome.reused} from an "
               f"earlier run), {doc['cuts']} cut -> {output}" + (f"; maps -> {args.plot}" if args.plot else ""))
     if outcome.internal_errors:

@@ -1,6 +1,6 @@
 """Using a fit: FIT.json read back and its values put into a design (docs/model.md §10).
 
-``window``, ``predict``, ``tune --target-window``, ``build``, ``report`` and ``design-for`` take ``--drops-fit
+``window``, ``predict``, ``tune --target-window``, ``build``, ``report``, ``sweep`` and ``design-for`` take ``--drops-fit
 FIT.json`` (or the design key ``[dynamics] drops_fit``); every fitted value replaces the design key
 it is named by, and the commands label their results as coming from a fit.
 """
