@@ -1,6 +1,7 @@
 """Timings: the report's design-space map of the paper prototype (target < 1 s), ``leaffab build``
-with the bundled defaults (target < 3 s without the window; the report's map at its default 5 x 5
-grid), and the in-process cost of solve, predict and tune on the paper prototype.
+with the bundled defaults (target < 6 s with the capture window, < 3 s without it; the report's map
+at its default 5 x 5 grid; "without the window" is the build less the window's in-process time),
+and the in-process cost of solve, predict and tune on the paper prototype.
 
 Run: ``python benchmarks/bench_build.py [repeats]``; prints medians in seconds, wall and CPU time
 (on a shared machine the CPU time is the comparable one).
@@ -40,6 +41,19 @@ def _build(tmp: str) -> None:
                    stdout=subprocess.DEVNULL, cwd=tmp, env=env)
 
 
+def _window(design):
+    """The capture window as build computes it (the bundled calibration, the laminate as cut), as
+    a function to time: the calibration and the solve are made once, outside it."""
+    from leaffab.asbuilt import solve
+    from leaffab.dynamics.answer import inputs_from_design, report_window
+    from leaffab.prediction.calibrated import design_calibration, from_cal_json
+
+    result = design_calibration(design)
+    values = from_cal_json(result.to_json_dict(), where=str(design.calibration.data))
+    inputs = inputs_from_design(design, values, result, as_built=solve(design))
+    return lambda: report_window(design, inputs)
+
+
 def _map_by_whole_cuts(design, points: int) -> None:
     """The map's grid tried by :func:`leaffab.asbuilt.design_space.try_cut` (the cut as it writes
     files), for comparison with the map's trial cuts."""
@@ -72,6 +86,7 @@ def main(repeats: int = 3) -> None:
             walls.append(time.perf_counter() - t0)
             cpus.append(_child_cpu() - c0)
         build = statistics.median(walls), statistics.median(cpus)
+    t_window = _median(_window(design), repeats)
     t_solve = _median(lambda: solve(design, cache=None), max(repeats, 5))
     t_predict = _median(lambda: predict(design), max(repeats, 5))  # its plan from the cache after the first
     t_tune = _median(lambda: tune(design, 0.3), repeats)
@@ -79,8 +94,11 @@ def main(repeats: int = 3) -> None:
           f"CPU {t_map[1]:.2f} s (median of {repeats}; target < 1 s)")
     print(f"  the same map by whole cuts (try_cut: fabricate and the shop plan, once): wall {t_whole[0]:.2f} s, "
           f"CPU {t_whole[1]:.2f} s")
-    print(f"leaffab build (bundled defaults, a process):     wall {build[0]:.2f} s, CPU {build[1]:.2f} s; "
-          f"without the map: wall {build[0] - t_map[0]:.2f} s, CPU {build[1] - t_map[1]:.2f} s (target < 3 s)")
+    print(f"leaffab build (bundled defaults, a process):     wall {build[0]:.2f} s, CPU {build[1]:.2f} s "
+          "(target < 6 s)")
+    print(f"  its capture window (in-process): wall {t_window[0]:.2f} s, CPU {t_window[1]:.2f} s; the build without "
+          f"it: wall {build[0] - t_window[0]:.2f} s, CPU {build[1] - t_window[1]:.2f} s (target < 3 s); without the "
+          f"window and the map: CPU {build[1] - t_window[1] - t_map[1]:.2f} s")
     print(f"as-built solve of the paper prototype, no cache: {t_solve[0] * 1000:.1f} ms (CPU {t_solve[1] * 1000:.1f} ms)")
     print(f"predict paper prototype (in-process):            {t_predict[0] * 1000:.1f} ms (CPU {t_predict[1] * 1000:.1f} ms)")
     print(f"tune to 0.3 m (in-process):                      {t_tune[0] * 1000:.1f} ms (CPU {t_tune[1] * 1000:.1f} ms)")
