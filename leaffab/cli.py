@@ -71,11 +71,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _add_progress_arguments(parser, *, default) -> None:
-    parser.add_argument("-q", "--quiet", action="store_true", default=default,
-                        help="show no progress (progress shows on a terminal only, on stderr)")
-    parser.add_argument("--progress-json", action="store_true", default=default,
-                        help="write progress as one JSON object per line on stderr, prefixed 'leaffab: progress ' "
-                        "(for programs that run leaffab)")
+    from leaffab.commands.common import add_progress_arguments
+
+    add_progress_arguments(parser, default=default)
 
 
 @contextlib.contextmanager

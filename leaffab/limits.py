@@ -40,7 +40,7 @@ the cut list is built (1e-9 mm cuts and bridges were billions of tuples, 5 GB in
 MAX_CUT_FILE_PERFORATIONS = 20_000
 """PET perforation cuts over all creases that ``cut`` and ``build`` draw: measured 40 s to build
 49,500 (5 creases of 9,900) on a loaded 2-core machine, about 0.55 ms per cut beyond the rest of
-the build, so 20,000 keep a build near 25 s there. The paper prototype has 10."""
+the build, so 20,000 keep a build near 25 s there. The paper prototype has 5 (one per PET crease)."""
 
 MAX_COUPON_GAPS = 50
 """``coupon --gaps``: coupons in one run; one coupon of the prototype costs about 0.1 s of CPU (10 in

@@ -155,7 +155,7 @@ def test_design_for_with_the_fit_evaluates_with_it_and_its_designs_name_it(fitte
     assert window["loss_factor"] == fitted_loss
     assert window["h_trigger_m"] == found["designs"][0]["h_trigger_m"]
     # without the fit the same leaf has another window: the fit changed the answer
-    plain = tmp_path / "plain.toml"
+    plain = written.with_name("plain.toml")  # beside it: its [calibration] data path is relative
     plain.write_text("\n".join(line for line in written.read_text().splitlines() if not line.startswith("drops_fit")))
     code, stdout, err = run_cli("window", plain, "--json")
     assert code == 0, err
@@ -216,6 +216,26 @@ def test_drops_next_gives_a_height_and_its_reason_reusing_the_fits_table(fitted,
     assert nxt["windows_simulated"] == 0 and nxt["table_reused_from_fit"]
     # the most informative drop lies where the outcome is uncertain: near the fitted trigger end
     assert abs(nxt["next_height_mm"] - doc["window"]["h_trigger_m"] * 1000) < 3 * doc["scatter_mm"]
+
+
+def test_drops_fit_reports_its_steps_and_windows_as_progress_json_lines(fitted, run_cli):
+    from leaffab.progress import parse_json_line
+
+    _, drops, _, doc, _ = fitted
+    code, _, err = run_cli("drops", "fit", PROTOTYPE, drops, "--param", "dynamics.loss_factor", "--jobs", "1",
+                           "--progress-json")
+    assert code == 0, err
+    lines = [parse_json_line(line) for line in err.splitlines()]
+    assert lines and all(d is not None for d in lines), err
+    assert all(d["stage"].startswith("drops: ") for d in lines)
+    stages: dict = {}
+    for d in lines:
+        if d["stage"].endswith(": windows"):
+            stages.setdefault(d["stage"], []).append(d)
+    for calls in stages.values():  # each step's windows counted from 0 up to its total
+        done = [c["done"] for c in calls]
+        assert done[0] == 0 and done == sorted(done) and done[-1] == calls[-1]["total"]
+    assert stages and max(calls[-1]["total"] for calls in stages.values()) <= doc["windows_simulated"]
 
 
 def test_the_same_fit_on_two_processes_writes_the_same_bytes(fitted, run_cli):
@@ -401,26 +421,28 @@ def test_the_web_page_neither_sends_nor_accepts_a_drops_fit_path(prototype):
         design_from_document({"design": doc}, Store())
 
 
-def test_the_progress_bar_shows_on_a_terminal_and_not_with_quiet(monkeypatch):
-    from leaffab.commands.drops import _Progress
+def test_the_progress_bar_shows_on_a_terminal_and_not_with_quiet():
+    # the drops commands report through the run's progress, as every command does: a bar on a
+    # terminal, nothing with --quiet
+    from leaffab.commands.drops import _Steps
+    from leaffab.commands.progressbar import progress_for
 
     class Terminal(io.StringIO):
         def isatty(self):
             return True
 
-    term = Terminal()
-    monkeypatch.setattr("sys.stderr", term)
-    bar = _Progress(True)
-    bar.message("simulating the window on 7 values")
-    for i in range(8):
-        bar.windows(i, 7)
-    assert "simulating the window on 7 values" in term.getvalue() and "7/7" in term.getvalue()
-    quiet = Terminal()
-    monkeypatch.setattr("sys.stderr", quiet)
-    bar = _Progress(False)
-    bar.windows(0, 3)
-    bar.windows(3, 3)
-    assert quiet.getvalue() == ""
+    for quiet in (False, True):
+        term = Terminal()
+        bar = progress_for(term, quiet=quiet)
+        steps = _Steps(bar)
+        steps.message("simulating the window on 7 values")
+        for i in range(8):
+            steps.windows(i, 7)
+        bar.close()
+        if quiet:
+            assert term.getvalue() == ""
+        else:
+            assert "simulating the window on 7 values" in term.getvalue() and "7/7" in term.getvalue()
 
 
 @pytest.mark.parametrize("name", ["ball.restitution", "dynamics.loss_factor", "ball.modulus_MPa",

@@ -93,6 +93,20 @@ def add_ball_mass_argument(parser) -> None:
                         "[ball] mass_g")
 
 
+def add_progress_arguments(parser, *, default=None) -> None:
+    """``-q/--quiet`` and ``--progress-json`` (:mod:`leaffab.commands.progressbar`). The top-level
+    parser gives them their defaults; a command or subcommand repeats them with ``default``
+    ``argparse.SUPPRESS`` (the default here) so that they may follow the command too."""
+    import argparse
+
+    default = argparse.SUPPRESS if default is None else default
+    parser.add_argument("-q", "--quiet", action="store_true", default=default,
+                        help="show no progress (progress shows on a terminal only, on stderr)")
+    parser.add_argument("--progress-json", action="store_true", default=default,
+                        help="write progress as one JSON object per line on stderr, prefixed 'leaffab: progress ' "
+                        "(for programs that run leaffab)")
+
+
 def add_drops_fit_argument(parser) -> None:
     """``--drops-fit FIT.json`` of the commands that use a drops fit (docs/model.md §10)."""
     parser.add_argument("--drops-fit", metavar="FIT.json", help="use the values 'leaffab drops fit' fitted to your "

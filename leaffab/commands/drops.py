@@ -3,7 +3,6 @@ user's drops, and say where to drop next (docs/model.md §10)."""
 
 from __future__ import annotations
 
-import sys
 
 from leaffab.commands import common
 from leaffab.commands.quantities import BALL_BARE_ABOVE_G, design_option
@@ -25,7 +24,7 @@ def _common(p) -> None:
     common.add_calibration_arguments(p)
     p.add_argument("--jobs", type=int, default=None, metavar="N",
                    help="processes that simulate windows (default: the cores, at most 2)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    common.add_progress_arguments(p)
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -54,38 +53,20 @@ def _no_subcommand(args) -> int:
     raise LeaffabError("drops: give a subcommand, fit or next (see 'leaffab drops --help')")
 
 
-class _Progress:
-    """A tqdm bar on stderr while windows are simulated, and the step being done; silent when
-    stderr is not a terminal or with --quiet."""
+class _Steps:
+    """The fit's steps and its simulated windows as the run's progress (:mod:`leaffab.progress`:
+    a bar on a terminal, ``--progress-json`` lines, nothing with ``--quiet``)."""
 
-    def __init__(self, enabled: bool):
-        self.enabled = enabled
-        self.bar = None
-        self.text = "simulating windows"
+    def __init__(self, progress):
+        self.progress = progress
+        self.text = "drops: simulating windows"
 
     def message(self, text: str) -> None:
-        self.text = text
-        if self.bar is not None:
-            self.bar.set_description(text)
+        self.text = f"drops: {text}"
+        self.progress(self.text)
 
     def windows(self, done: int, total: int) -> None:
-        if not self.enabled:
-            return
-        from tqdm import tqdm
-
-        if done == 0 or self.bar is None:
-            self.close()
-            self.bar = tqdm(total=total, desc=self.text, unit="window", file=sys.stderr, leave=False,
-                            dynamic_ncols=True)
-        self.bar.n = done
-        self.bar.refresh()
-        if done >= total:
-            self.close()
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-            self.bar = None
+        self.progress(f"{self.text}: windows", done, total)
 
 
 def _inputs(args):
@@ -156,12 +137,9 @@ def run_fit(args) -> int:
     design, inputs, drops = _inputs(args)
     if args.output:  # refused now, not after a minute of simulation (atomic.write_text checks it again)
         atomic.check_targets([args.output], protect=common.inputs(args, design))
-    bar = _Progress(sys.stderr.isatty() and not args.quiet)
-    try:
-        doc = fit_document(inputs, drops, param_names=tuple(args.param or ()), jobs=_jobs(args),
-                           progress=bar.message, window_progress=bar.windows)
-    finally:
-        bar.close()
+    steps = _Steps(common.progress(args))
+    doc = fit_document(inputs, drops, param_names=tuple(args.param or ()), jobs=_jobs(args),
+                       progress=steps.message, window_progress=steps.windows)
     if args.output:
         atomic.write_text(args.output, _json_text(doc), protect=common.inputs(args, design))
     if args.json:
@@ -189,12 +167,9 @@ def run_next(args) -> int:
         last = drops.drops[-1]
         ball = Ball(args.ball_mass or last.ball_mass_g or design.ball.mass_g,
                     args.ball_radius or last.ball_radius_mm or design.ball.radius_mm)
-    bar = _Progress(sys.stderr.isatty() and not args.quiet)
-    try:
-        doc = next_document(inputs, drops, param_names=tuple(args.param or ()), fit_doc=None if fit is None else fit.doc,
-                            ball=ball, jobs=_jobs(args), progress=bar.message, window_progress=bar.windows)
-    finally:
-        bar.close()
+    steps = _Steps(common.progress(args))
+    doc = next_document(inputs, drops, param_names=tuple(args.param or ()), fit_doc=None if fit is None else fit.doc,
+                        ball=ball, jobs=_jobs(args), progress=steps.message, window_progress=steps.windows)
     if args.json:
         common.print_json(doc)
     else:

@@ -69,7 +69,9 @@ def design_from_document(doc: dict, store: Store, *, need_data: bool = True):
     return design, entry
 
 
-def _calibration_key(design, entry: DataFile) -> tuple:
+def calibration_key(design, entry: DataFile) -> tuple:
+    """What a calibration of the data file ``entry`` depends on: its bytes (sha256) and name and the
+    design's ``[calibration]`` fixture and column choices; the key of the server's calibration store."""
     c = design.calibration
     return (entry.sha256, entry.name, c.width_mm, c.flap_length_mm, c.initial_angle_deg, c.displacement_col,
             c.force_col, c.cycle_col, c.angle_col, c.moment_col)
@@ -92,7 +94,7 @@ async def calibration_result(design, entry: DataFile, store: Store):
     removed here, whatever happens to the worker."""
     from leaffab.web.worker import run_isolated
 
-    key = _calibration_key(design, entry)
+    key = calibration_key(design, entry)
     result = store.calibration(key)
     if result is None:
         with tempfile.TemporaryDirectory(prefix="leaffab-serve-") as tmp:

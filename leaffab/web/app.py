@@ -247,7 +247,7 @@ def create_app(design_path: Path | None = None, *, allowed_hosts=("127.0.0.1", "
         design, entry = await design_of(request)
         result = None
         if design.calibration is not None:
-            result = store.calibration(adapters._calibration_key(design, entry))
+            result = store.calibration(adapters.calibration_key(design, entry))
             if result is None:
                 async with gate:
                     result = await adapters.calibration_result(design, entry, store)
@@ -348,7 +348,7 @@ def create_app(design_path: Path | None = None, *, allowed_hosts=("127.0.0.1", "
         design, entry = await design_of(request)
         result = None
         if design.calibration is not None:  # the upload is read in a worker process, as for the views
-            result = store.calibration(adapters._calibration_key(design, entry))
+            result = store.calibration(adapters.calibration_key(design, entry))
             if result is None:
                 async with gate:
                     result = await adapters.calibration_result(design, entry, store)
