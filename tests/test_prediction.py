@@ -161,6 +161,24 @@ def test_interval_propagates_the_standard_errors_like_the_closed_form():
     assert (h - lo) == pytest.approx(hi - h, rel=1e-9)
 
 
+@pytest.mark.parametrize("main_kappa", [0.0, 0.05])
+def test_the_intervals_differences_on_the_uniform_barrier_equal_those_with_the_search_repeated(main_kappa):
+    # where the uniform path sets the barrier, the interval's central differences are taken on the
+    # uniform barrier (envelope theorem); the full route repeats the lowest-path search for each;
+    # the prototype, and the prototype with springy main and sub creases (no closed form then)
+    from leaffab.prediction.threshold import _half_width_J
+
+    d = design_from_dict({"pattern": {"n_cell": 5, "L1_mm": 70.0, "L2_mm": 30.0},
+                          "creases": {"main": {"kappa": main_kappa, "rest_angle_deg": 0.0}, "sub": {"kappa": main_kappa},
+                                      "boundary": {"kappa_per_width": 0.76, "rest_angle_deg": -71.8}}})
+    cal = CalibrationValues(0.76, 0.02, 71.8, 0.5, "test")
+    ab = solve(d)
+    assert predict(d, cal, as_built=ab).barrier_path == "uniform"
+    fast = _half_width_J(d, cal, as_built=ab, which="uniform")
+    full = _half_width_J(d, cal, as_built=ab, which="min_path")
+    assert fast > 0 and fast == pytest.approx(full, rel=1e-9)
+
+
 def test_monostable_design_has_no_threshold():
     d = design_from_dict({"pattern": {"n_cell": 5, "L1_mm": 70.0, "L2_mm": 30.0},
                           "creases": {"main": {"kappa": 1.0, "rest_angle_deg": 0.0}, "sub": {"kappa": 1.0},

@@ -134,10 +134,16 @@ def _pet_widths(springs) -> tuple[float, ...]:
     return tuple(float(springs.w_eff_mm[i]) for i in sorted(springs.perforations))
 
 
-def _half_width_J(design: Design, calibration: CalibrationValues, *, as_built) -> float:
+def _half_width_J(design: Design, calibration: CalibrationValues, *, as_built, which: str = "min_path") -> float:
     """Half-width of the 95 % interval of dE_g, by linear propagation (central differences) of
     the calibration's uncertainty, on the laminate as cut (``as_built``: a calibration changes the
     crease values, not the cut, docs/model.md §6).
+
+    ``which`` is the path that sets the barrier (:func:`trigger_barrier`). Where it is the uniform
+    path, the perturbed barriers are the uniform landscape's: the lowest barrier is a minimum over
+    paths attained there, so to first order it changes as the barrier along that path does (the
+    envelope theorem; the uniform path's states do not depend on the crease values), and the
+    lowest-path search is not repeated for the four perturbed designs (docs/model.md §6).
 
     One calibration file: its fit's standard errors, independent, times z = 1.96 (a confidence
     interval of h* for the calibrated crease). A pooled calibration (docs/model.md §7): the
@@ -155,6 +161,11 @@ def _half_width_J(design: Design, calibration: CalibrationValues, *, as_built) -
         errs = (spread.kappa_per_width_sd, spread.rest_angle_sd_deg)
         corr = spread.correlation or 0.0
         factor = float(stdtrit(spread.n - 1, 0.975)) * math.sqrt(1.0 + 1.0 / spread.n)
+    def barrier(d):
+        if which == "uniform":
+            return float(bistable_landscape(d, as_built=as_built).delta_E_g_J)
+        return delta_E_g_J(d, as_built=as_built)
+
     grads = []
     for name, value, err in (("kappa_per_width", calibration.kappa_per_width, errs[0]),
                              ("rest_angle_deg", calibration.rest_angle_deg, errs[1])):
@@ -162,8 +173,8 @@ def _half_width_J(design: Design, calibration: CalibrationValues, *, as_built) -
             grads.append(0.0)
             continue
         step = max(abs(value) * 1e-4, 1e-6)
-        hi = delta_E_g_J(apply_calibration(design, calibration, **{name: value + step}), as_built=as_built)
-        lo = delta_E_g_J(apply_calibration(design, calibration, **{name: value - step}), as_built=as_built)
+        hi, lo = (barrier(apply_calibration(design, calibration, **{name: value + d}))
+                  for d in (step, -step))
         grads.append((hi - lo) / (2 * step) * err)
     var = grads[0] ** 2 + grads[1] ** 2 + 2 * corr * grads[0] * grads[1]
     return factor * math.sqrt(max(var, 0.0))
@@ -194,7 +205,7 @@ def predict(design: Design, calibration: CalibrationValues | None = None, *,
     h = threshold_height_m(barrier, mass)
     interval = (h, h)
     if calibration is not None:
-        half = threshold_height_m(_half_width_J(design, calibration, as_built=ab), mass)
+        half = threshold_height_m(_half_width_J(design, calibration, as_built=ab, which=which), mass)
         interval = (h - half, h + half)
     return Prediction(
         threshold_height_m=h,
