@@ -162,6 +162,22 @@ def test_design_for_with_the_fit_evaluates_with_it_and_its_designs_name_it(fitte
     assert json.loads(stdout)["h_trigger_m"] != window["h_trigger_m"]
 
 
+def test_fitted_ball_values_for_another_object_are_said_to_be_another_balls():
+    from leaffab.dropfit.use import DropsFit, other_ball_note
+
+    def fit(values, balls):
+        windows = [{"ball_mass_g": m, "ball_radius_mm": r} for m, r in balls]
+        return DropsFit(Path("fit.json"), values, {"window": windows[0], "windows_by_ball": windows[1:]})
+
+    both = [(22.3, 35.0), (50.0, 40.0)]
+    assert other_ball_note(fit({"dynamics.loss_factor": 0.2}, both), 80.0, 45.0) is None  # no ball key fitted
+    assert other_ball_note(fit({"ball.restitution": 0.4}, both), 50.0, 40.0) is None  # one of the drops' balls
+    note = other_ball_note(fit({"ball.restitution": 0.4, "dynamics.loss_factor": 0.2}, both), 80.0, 45.0)
+    assert note.startswith("ball.restitution of fit.json were fitted to drops of another ball")
+    assert "22.3 g, radius 35 mm, 50 g, radius 40 mm" in note and "80 g object of radius 45 mm" in note
+    assert other_ball_note(None, 80.0, 45.0) is None
+
+
 def test_sweep_with_the_fit_gives_each_row_the_window_of_window_with_the_fit(fitted, run_cli, tmp_path):
     from leaffab.sweep.store import read_table
 

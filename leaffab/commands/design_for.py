@@ -133,6 +133,13 @@ def run(args) -> int:
     drop_inputs = fitted_drop_inputs(inputs_from_args(SimpleNamespace(calibration=None, no_calibration=False),
                                                       fitted_base), fit)
     cal, eta, src = drop_inputs.calibration, drop_inputs.loss_factor, drop_inputs.loss_source
+    from leaffab.dropfit.use import other_ball_note
+
+    other_ball = other_ball_note(fit, mass, radius)
+    if other_ball is not None:  # said now, before minutes of search
+        import sys
+
+        print(f"leaffab: note: {other_ball}", file=sys.stderr)
     eval_data, written_data = base_data, base_data
     if fit is not None:
         eval_data = with_values(base_data, {**fit.values, "dynamics.drops_fit": str(fit.path.resolve())})
@@ -189,7 +196,8 @@ def run(args) -> int:
         if fitted_ball else "")
     query = Query(mass, radius, h, bed, stack_name, contact, eta, src, None if cal is None else cal.to_json_dict(),
                   drop_inputs.synthetic, contact_source=contact_source)
-    extra = {} if fit is None else {"drops_fit": {**fit.label_json(), "note": DROPS_FIT_NOTE}}
+    extra = {} if fit is None else {"drops_fit": {**fit.label_json(), "note": DROPS_FIT_NOTE,
+                                                  "other_ball": other_ball}}
     doc, files = _outputs(result, query, space, settings, written_data, str(base_path), Path(args.output), extra=extra)
 
     atomic.publish_folder(Path(args.output), files, protect=protect)

@@ -120,6 +120,26 @@ def fitted_drop_inputs(inputs, fit: DropsFit | None):
     return replace(inputs, **kw)
 
 
+def other_ball_note(fit: DropsFit | None, mass_g: float, radius_mm: float) -> str | None:
+    """Why the fit's ball values may not describe a ball of ``mass_g`` and ``radius_mm``, or None:
+    the fit fitted a ``ball.`` key and none of the balls its windows were simulated for (the
+    drops' balls, ``window`` and ``windows_by_ball`` of FIT.json) is that one."""
+    if fit is None:
+        return None
+    fitted = sorted(k for k in fit.values if k.startswith("ball."))
+    if not fitted:
+        return None
+    windows = [fit.doc.get("window") or {}] + list(fit.doc.get("windows_by_ball") or [])
+    balls = {(w.get("ball_mass_g"), w.get("ball_radius_mm")) for w in windows}
+    if any(m is not None and r is not None and math.isclose(m, mass_g, rel_tol=1e-9)
+           and math.isclose(r, radius_mm, rel_tol=1e-9) for m, r in balls):
+        return None
+    seen = ", ".join(f"{m:g} g, radius {r:g} mm" for m, r in sorted(b for b in balls if None not in b)) or "unknown"
+    return (f"{', '.join(fitted)} of {fit.path.name} were fitted to drops of another ball ({seen}) than this "
+            f"{mass_g:g} g object of radius {radius_mm:g} mm: they describe that ball's contact, and are used for "
+            "this object only as the best values at hand")
+
+
 def fitted_loss(fit: DropsFit | None, loss_factor, loss_source):
     """The loss factor and its source: the fit's when it fitted ``dynamics.loss_factor`` (it then
     overrides the calibration's), else those given."""
