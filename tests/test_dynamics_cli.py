@@ -155,3 +155,22 @@ def test_report_fits_the_designs_calibration_file_once(run_cli, tmp_path, monkey
                              "--design-space-grid", "2")
     assert code == 0, err
     assert len(fits) == 1
+
+
+def test_ball_radius_flag_is_the_design_key_radius_mm(run_cli, tmp_path):
+    # --ball-radius against the same radius written into a copy of the design's [ball]
+    text = template_path("paper-prototype").read_text()
+    assert "radius_mm = 35.0" in text
+    copy = tmp_path / "paper-prototype.toml"
+    copy.write_text(text.replace("radius_mm = 35.0", "radius_mm = 25.0").replace(
+        'data = "', f'data = "{template_path("paper-prototype").parent.as_posix()}/', 1))
+    code, out, err = run_cli("window", "--ball-radius", "2.5cm", "--json")
+    assert code == 0, err
+    flagged = json.loads(out)
+    code, out, err = run_cli("window", copy, "--json")
+    assert code == 0, err
+    keyed = json.loads(out)
+    assert flagged["ball_radius_mm"] == keyed["ball_radius_mm"] == 25.0
+    assert flagged["h_trigger_m"] == keyed["h_trigger_m"] and flagged["sweep"] == keyed["sweep"]
+    code, _, err = run_cli("drop", "--height", "400", "--ball-radius", "0")
+    assert code == 2 and err.startswith("leaffab: error: ") and "--ball-radius" in err and err.count("\n") == 1

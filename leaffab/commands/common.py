@@ -31,6 +31,11 @@ def load(args):
 
     design = load_design(design_path(args))
     check_outputs(args, design)
+    radius = getattr(args, "ball_radius", None)
+    if radius is not None:  # --ball-radius: the object dropped is this design's [ball] with that radius
+        from dataclasses import replace
+
+        design = replace(design, ball=replace(design.ball, radius_mm=float(radius)))
     return design
 
 
@@ -91,6 +96,15 @@ def add_ball_mass_argument(parser) -> None:
     parser.add_argument("--ball-mass", type=design_option("ball", "mass_g", "--ball-mass", bare_above=BALL_BARE_ABOVE_G),
                         metavar="G", help="ball mass (g, or with its unit: 22.3g, 0.0223kg); default: the design's "
                         "[ball] mass_g")
+
+
+def add_ball_radius_argument(parser) -> None:
+    """``--ball-radius MM`` of the commands that drop a ball (predict, drop, window): applied to the
+    design's ``[ball]`` when it is loaded (:func:`load`)."""
+    from leaffab.commands.quantities import design_option
+
+    parser.add_argument("--ball-radius", type=design_option("ball", "radius_mm", "--ball-radius"), metavar="MM",
+                        help="ball radius (mm, or with its unit: 35mm, 3.5cm); default: the design's [ball] radius_mm")
 
 
 def add_progress_arguments(parser, *, default=None) -> None:

@@ -22,6 +22,7 @@ def register(sub) -> None:
                    help="signed horizontal distance of the ball's centre from O (mm), positive towards cell 1's axis; see the README "
                    "for what the model assumes off centre")
     common.add_ball_mass_argument(p)
+    common.add_ball_radius_argument(p)
     p.add_argument("--time-limit", type=float, default=3.0, metavar="S",
                    help="simulated time limit (s, <= 10; default 3): a run not decided by then is classified as it stands")
     p.add_argument("--json", action="store_true", help="print the result as JSON")

@@ -15,6 +15,7 @@ def register(sub) -> None:
     common.add_design_argument(p)
     common.add_calibration_arguments(p)
     common.add_ball_mass_argument(p)
+    common.add_ball_radius_argument(p)
     common.add_drops_fit_argument(p)
     p.add_argument("--band", action="store_true", help="add the bands of both ends (leaffab window --band; ~10 s)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")

@@ -13,6 +13,7 @@ def register(sub) -> None:
     common.add_design_argument(p)
     common.add_calibration_arguments(p)
     common.add_ball_mass_argument(p)
+    common.add_ball_radius_argument(p)
     common.add_drops_fit_argument(p)
     p.add_argument("--band", action="store_true",
                    help="add h_trigger_band_m and h_escape_band_m: each uncertain input at its range ends, one at a "

@@ -164,6 +164,7 @@ def window_document(design, inputs: DropInputs, *, band: bool = False, progress=
         "loss_factor_source": model.loss_source,
         "leaf_mass_g": model.tables.mass_kg * 1000,
         "ball_mass_g": model.ball_mass_kg * 1000,
+        "ball_radius_mm": model.tables.ball_radius_m * 1000,
         "calibration_synthetic": inputs.synthetic,
         "inputs": input_table(design, model, inputs.loss_range),
         "design": design.name,
