@@ -4,6 +4,7 @@ Playwright's wait_for_function)."""
 
 from __future__ import annotations
 
+import contextlib
 import shutil
 import time
 
@@ -33,3 +34,21 @@ def in_viewport(page, selector: str) -> bool:
     """Whether the element is wholly on screen (not scrolled away, not under nothing)."""
     return page.eval_on_selector(selector, """e => { const r = e.getBoundingClientRect();
         return r.height > 0 && r.top >= 0 && r.bottom <= window.innerHeight && r.left >= 0 && r.right <= window.innerWidth; }""")
+
+
+@contextlib.contextmanager
+def open_page(browser, url: str, *, width: int, height: int):
+    """A page of ``url`` in a new context of ``width`` x ``height`` px, settled; on leaving, the
+    check every browser test shares: no console error, no page error, no request off the server."""
+    context = browser.new_context(viewport={"width": width, "height": height}, accept_downloads=True)
+    pg = context.new_page()
+    problems, urls = [], []
+    pg.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
+    pg.on("pageerror", lambda e: problems.append(f"page error: {e}"))
+    context.on("request", lambda r: urls.append(r.url))
+    pg.goto(url)
+    settle(pg)
+    yield pg
+    context.close()
+    assert problems == []
+    assert urls and all(u.startswith(url) or u.startswith("blob:" + url.rstrip("/")) for u in urls), urls

@@ -136,13 +136,15 @@ def test_failed_build_leaves_no_file(tmp_path, run_cli):
     assert not (tmp_path / "out").exists()
 
 
-def test_build_shows_progress_on_a_terminal_only(tmp_path):
+def _build_on_a_terminal(tmp_path, *flags, timeout_s: float) -> tuple[int, str]:
+    """(exit code, what stderr showed) of ``leaffab build`` of the theory design with stderr on a pty."""
     import pty
 
     master, slave = pty.openpty()
     try:
         r = subprocess.run([sys.executable, "-m", "leaffab", "build", str(template_path("theory-identical-kappa")),
-                            "-o", str(tmp_path / "out")], stdout=subprocess.DEVNULL, stderr=slave, timeout=120)
+                            "-o", str(tmp_path / "out"), *flags], stdout=subprocess.DEVNULL, stderr=slave,
+                           timeout=timeout_s)
         os.close(slave)
         chunks = []
         while True:
@@ -155,8 +157,12 @@ def test_build_shows_progress_on_a_terminal_only(tmp_path):
             chunks.append(data)
     finally:
         os.close(master)
-    assert r.returncode == 0
-    text = b"".join(chunks).decode()
+    return r.returncode, b"".join(chunks).decode()
+
+
+def test_build_shows_progress_on_a_terminal_only(tmp_path):
+    code, text = _build_on_a_terminal(tmp_path, timeout_s=120)
+    assert code == 0
     # numbered steps with their elapsed time, and the report's counted stages inside its step
     assert re.search(r"leaffab: build 2/4: cut files \[\d\d:\d\d\]", text), text[-2000:]
     assert "leaffab: build 4/4: report: design space" in text
@@ -164,29 +170,11 @@ def test_build_shows_progress_on_a_terminal_only(tmp_path):
 
 
 def test_build_quiet_on_a_terminal_shows_no_progress_and_json_progress_is_one_object_a_line(tmp_path):
-    import pty
-
     from leaffab.progress import parse_json_line
 
-    master, slave = pty.openpty()
-    try:
-        r = subprocess.run([sys.executable, "-m", "leaffab", "build", str(template_path("theory-identical-kappa")),
-                            "-o", str(tmp_path / "out"), "--quiet"], stdout=subprocess.DEVNULL, stderr=slave,
-                           timeout=300)
-        os.close(slave)
-        chunks = []
-        while True:
-            try:
-                data = os.read(master, 4096)
-            except OSError:
-                break
-            if not data:
-                break
-            chunks.append(data)
-    finally:
-        os.close(master)
-    assert r.returncode == 0
-    shown = b"".join(chunks).decode().splitlines()
+    code, text = _build_on_a_terminal(tmp_path, "--quiet", timeout_s=300)
+    assert code == 0
+    shown = text.splitlines()
     assert shown and all(line.startswith("leaffab: note: ") for line in shown), shown  # notes stay, no bars
     r = subprocess.run([sys.executable, "-m", "leaffab", "--progress-json", "build",
                         str(template_path("theory-identical-kappa")), "-o", str(tmp_path / "out2")],

@@ -18,7 +18,7 @@ pytest.importorskip("starlette")
 pytest.importorskip("uvicorn")
 sync_api = pytest.importorskip("playwright.sync_api")
 
-from _browser import CHROMIUM, FLAGS, settle, wait_for  # noqa: E402
+from _browser import CHROMIUM, FLAGS, open_page, settle, wait_for  # noqa: E402
 
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium (Debian package 'chromium') not installed")
 
@@ -55,18 +55,8 @@ def browser():
 
 @pytest.fixture
 def page(browser, server, tmp_path):
-    context = browser.new_context(viewport={"width": 1280, "height": 900}, accept_downloads=True)
-    pg = context.new_page()
-    problems, urls = [], []
-    pg.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
-    pg.on("pageerror", lambda e: problems.append(f"page error: {e}"))
-    context.on("request", lambda r: urls.append(r.url))
-    pg.goto(server.url)
-    settle(pg)
-    yield pg
-    context.close()
-    assert problems == []
-    assert urls and all(u.startswith(server.url) or u.startswith("blob:" + server.url.rstrip("/")) for u in urls), urls
+    with open_page(browser, server.url, width=1280, height=900) as pg:
+        yield pg
 
 
 def crease_lines(page) -> int:

@@ -22,7 +22,7 @@ pytest.importorskip("starlette")
 pytest.importorskip("uvicorn")
 sync_api = pytest.importorskip("playwright.sync_api")
 
-from _browser import CHROMIUM, FLAGS, in_viewport, settle, wait_for  # noqa: E402
+from _browser import CHROMIUM, FLAGS, in_viewport, open_page, settle, wait_for  # noqa: E402
 
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium (Debian package 'chromium') not installed")
 
@@ -61,19 +61,8 @@ def width(request):
 
 @pytest.fixture
 def page(browser, server, width):
-    context = browser.new_context(viewport={"width": width, "height": 844 if width < 800 else 900},
-                                  accept_downloads=True)
-    pg = context.new_page()
-    problems, urls = [], []
-    pg.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
-    pg.on("pageerror", lambda e: problems.append(f"page error: {e}"))
-    context.on("request", lambda r: urls.append(r.url))
-    pg.goto(server.url)
-    settle(pg)
-    yield pg
-    context.close()
-    assert problems == []
-    assert urls and all(u.startswith(server.url) or u.startswith("blob:" + server.url.rstrip("/")) for u in urls), urls
+    with open_page(browser, server.url, width=width, height=844 if width < 800 else 900) as pg:
+        yield pg
 
 
 def all_views_current(page) -> bool:
