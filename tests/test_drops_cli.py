@@ -178,6 +178,19 @@ def test_fitted_ball_values_for_another_object_are_said_to_be_another_balls():
     assert other_ball_note(None, 80.0, 45.0) is None
 
 
+def test_a_key_the_fit_fits_cannot_also_be_pinned_or_swept(fitted, run_cli, tmp_path):
+    _, _, out, _, _ = fitted
+    code, _, err = run_cli("design-for", "--object-mass", "22.3", "--object-radius", "35", "--drop-height", "500",
+                           "--fix", "dynamics.loss_factor=0.2", "--drops-fit", out, "-o", tmp_path / "df")
+    assert code == 2 and err.count("\n") == 1
+    assert "--fix dynamics.loss_factor: the drops fit fit.json fits this key" in err
+    spec = tmp_path / "spec.toml"
+    spec.write_text(f'base = "{PROTOTYPE.as_posix()}"\n[grid]\n"dynamics.loss_factor" = [0.05, 0.4]\n')
+    code, _, err = run_cli("sweep", spec, "-o", tmp_path / "r.csv", "--drops-fit", out)
+    assert code == 2 and err.count("\n") == 1 and "dynamics.loss_factor is swept, and the drops fit" in err
+    assert not (tmp_path / "df").exists() and not (tmp_path / "r.csv").exists()
+
+
 def test_sweep_with_the_fit_gives_each_row_the_window_of_window_with_the_fit(fitted, run_cli, tmp_path):
     from leaffab.sweep.store import read_table
 

@@ -174,3 +174,48 @@ def test_ball_radius_flag_is_the_design_key_radius_mm(run_cli, tmp_path):
     assert flagged["h_trigger_m"] == keyed["h_trigger_m"] and flagged["sweep"] == keyed["sweep"]
     code, _, err = run_cli("drop", "--height", "400", "--ball-radius", "0")
     assert code == 2 and err.startswith("leaffab: error: ") and "--ball-radius" in err and err.count("\n") == 1
+
+
+def test_drops_next_ball_radius_is_the_next_drops_ball_not_the_designs(tmp_path):
+    # `drops next --ball-radius` names the ball of the next drop; the drops already made keep the
+    # design's [ball], so loading the design for it must not apply the radius (as --ball-radius of
+    # window, predict and drop does)
+    from leaffab.cli import build_parser
+    from leaffab.commands import common
+
+    drops = tmp_path / "drops.csv"
+    drops.write_text("height_mm,outcome\n300,no_trigger\n500,grasp\n450,grasp\n")
+    proto = template_path("paper-prototype")
+    nxt = build_parser().parse_args(["drops", "next", str(proto), str(drops), "--ball-radius", "40"])
+    assert nxt.ball_radius == 40.0 and common.load(nxt).ball.radius_mm == 35.0
+    win = build_parser().parse_args(["window", str(proto), "--ball-radius", "40"])
+    assert common.load(win).ball.radius_mm == 40.0
+
+
+def _with_loss_factor(tmp_path, eta: float):
+    """A copy of the prototype (its calibration data path made absolute) with [dynamics] loss_factor."""
+    text = template_path("paper-prototype").read_text()
+    text = text.replace('data = "', f'data = "{template_path("paper-prototype").parent.as_posix()}/', 1)
+    path = tmp_path / f"eta-{eta:g}.toml"
+    path.write_text(text.replace("[dynamics]\n", f"[dynamics]\nloss_factor = {eta!r}\n", 1))
+    return path
+
+
+def test_a_design_that_states_its_loss_factor_wins_over_the_calibrations_and_a_sweep_of_it_varies(
+        run_cli, tmp_path):
+    from leaffab.sweep.store import read_table
+
+    windows = {}
+    for eta in (0.05, 0.4):
+        code, out, err = run_cli("window", _with_loss_factor(tmp_path, eta), "--json")
+        assert code == 0, err
+        doc = json.loads(out)
+        assert doc["loss_factor"] == eta and doc["loss_factor_source"] == "design [dynamics] loss_factor"
+        windows[eta] = doc["h_trigger_m"]
+    assert windows[0.05] != windows[0.4]
+    spec = tmp_path / "spec.toml"
+    spec.write_text(f'base = "{template_path("paper-prototype").as_posix()}"\n[grid]\n"dynamics.loss_factor" = [0.05, 0.4]\n')
+    code, _, err = run_cli("sweep", spec, "-o", tmp_path / "r.csv", "--workers", "1")
+    assert code == 0, err
+    rows, _ = read_table(tmp_path / "r.csv")
+    assert [r["h_trigger_m"] for r in rows] == [windows[0.05], windows[0.4]]

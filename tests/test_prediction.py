@@ -179,6 +179,22 @@ def test_the_intervals_differences_on_the_uniform_barrier_equal_those_with_the_s
     assert fast > 0 and fast == pytest.approx(full, rel=1e-9)
 
 
+def test_what_the_interval_covers_follows_the_calibration_it_propagates(run_cli):
+    from dataclasses import replace
+
+    from leaffab.prediction.calibrated import Spread
+    from leaffab.prediction.threshold import interval_covers
+
+    one = CalibrationValues(0.76, 0.02, 71.8, 0.5, "test")
+    assert interval_covers(one) == "the calibration fit's standard errors only"
+    assert "between-specimen spread" in interval_covers(replace(one, spread=Spread(3, 0.03, 1.0, 0.2)))
+    # a design without calibration says its interval is a point, in the terminal and the report
+    code, out, err = run_cli("predict", template_path("theory-identical-kappa"))
+    assert code == 0, err
+    assert "(no calibration: the design's own values, no uncertainty)" in out
+    assert "standard errors" not in out
+
+
 def test_monostable_design_has_no_threshold():
     d = design_from_dict({"pattern": {"n_cell": 5, "L1_mm": 70.0, "L2_mm": 30.0},
                           "creases": {"main": {"kappa": 1.0, "rest_angle_deg": 0.0}, "sub": {"kappa": 1.0},

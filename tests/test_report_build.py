@@ -48,7 +48,7 @@ def test_report_states_the_threshold_and_interval_of_predict(report, run_cli):
     html = (report / "report.html").read_text()
     lo, hi = pred["threshold_height_interval_m"]
     assert f"h* = {pred['threshold_height_m'] * 1000:.1f} mm" in html
-    assert f"95 % interval {lo * 1000:.1f} mm to {hi * 1000:.1f} mm, from the calibration fit's standard errors only" in html
+    assert f"95 % interval {lo * 1000:.1f} mm to {hi * 1000:.1f} mm: the calibration fit's standard errors only" in html
     code, out, err = run_cli("predict", template_path("paper-prototype"))
     assert code == 0, err
     assert f"{lo * 1000:.1f} .. {hi * 1000:.1f} mm (the calibration fit's standard errors only)" in out

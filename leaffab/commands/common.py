@@ -31,7 +31,7 @@ def load(args):
 
     design = load_design(design_path(args))
     check_outputs(args, design)
-    radius = getattr(args, "ball_radius", None)
+    radius = getattr(args, "design_ball_radius", None)
     if radius is not None:  # --ball-radius: the object dropped is this design's [ball] with that radius
         from dataclasses import replace
 
@@ -103,7 +103,9 @@ def add_ball_radius_argument(parser) -> None:
     design's ``[ball]`` when it is loaded (:func:`load`)."""
     from leaffab.commands.quantities import design_option
 
-    parser.add_argument("--ball-radius", type=design_option("ball", "radius_mm", "--ball-radius"), metavar="MM",
+    # its own dest: `drops next --ball-radius` is the next drop's ball, which load() must not apply
+    parser.add_argument("--ball-radius", dest="design_ball_radius", metavar="MM",
+                        type=design_option("ball", "radius_mm", "--ball-radius"),
                         help="ball radius (mm, or with its unit: 35mm, 3.5cm); default: the design's [ball] radius_mm")
 
 

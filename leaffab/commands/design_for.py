@@ -130,8 +130,19 @@ def run(args) -> int:
     from leaffab.sweep.keys import with_values
 
     fitted_base, fit = common.drops_fit(args, base)
+    if fit is not None:
+        clash = sorted(set(fix) & set(fit.values))
+        if clash:
+            raise LeaffabError(f"--fix {clash[0]}: the drops fit {fit.path.name} fits this key; leave the --fix out "
+                               "or search without the fit")
     drop_inputs = fitted_drop_inputs(inputs_from_args(SimpleNamespace(calibration=None, no_calibration=False),
                                                       fitted_base), fit)
+    if "dynamics.loss_factor" in fix:
+        # a pinned loss factor is the designs' own, not the calibration's (which would win otherwise)
+        from dataclasses import replace
+
+        drop_inputs = replace(drop_inputs, loss_factor=float(fix["dynamics.loss_factor"]),
+                              loss_source="--fix dynamics.loss_factor")
     cal, eta, src = drop_inputs.calibration, drop_inputs.loss_factor, drop_inputs.loss_source
     from leaffab.dropfit.use import other_ball_note
 

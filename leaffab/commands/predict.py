@@ -41,13 +41,14 @@ def _which(pred) -> str:
 
 
 def summary(pred) -> str:
+    from leaffab.prediction.threshold import interval_covers
+
     lo, hi = pred.threshold_height_interval_m
     cal = pred.calibration
     lines = [
         f"  quasi-static h*   {pred.threshold_height_m * 1000:.1f} mm (the energy barrier alone: a lower bound)",
         f"  95 % interval     {lo * 1000:.1f} .. {hi * 1000:.1f} mm"
-        + (" (the calibration fit's standard errors only)" if cal is not None
-           else " (no calibration: the design's own values, no uncertainty)"),
+        + f" ({interval_covers(cal)})",
         f"  dE_g (trigger)    {pred.delta_E_g_J * 1000:.3f} mJ " + _which(pred),
         f"  dE_r (release)    {pred.delta_E_r_J * 1000:.3f} mJ",
         f"  xi                {pred.xi:+.4f}",

@@ -271,8 +271,9 @@ SECTIONS: tuple[Section, ...] = (
                 "(at least 0.01 m/s, as `[ball] restitution_speed_m_s`)",
                 minimum=0.01, maximum=100.0),
             Key("drops_fit", "str", None, "",
-                "FIT.json of `leaffab drops fit` whose fitted values `window`, `predict`, `tune`, `build` and `report` "
-                "use in place of the keys they name (docs/model.md §10); relative to the design file",
+                "FIT.json of `leaffab drops fit` whose fitted values `window`, `predict`, `tune`, `build`, `report`, "
+                "`sweep` and `design-for` use in place of the keys they name (docs/model.md §10); relative to the "
+                "design file",
                 max_length=MAX_PATH_BYTES),
         ),
     ),

@@ -51,9 +51,10 @@ def drop_inputs(design, values, result, *, cal_json=None, synthetic: bool, ball_
                 offset_mm: float = 0.0, as_built=None) -> DropInputs:
     """The one place the drop model's inputs are resolved from a calibration already resolved
     (:func:`leaffab.prediction.calibrated.resolve_calibration`: ``values`` and the full ``result``
-    of a test file's fit, or None): the crease loss factor from that same calibration, the fit's
-    when it has one, else CAL.json ``loss_factor`` of ``cal_json`` (a malformed value is an error
-    naming the file and key), else none here (the design's [dynamics] value or the guess, in
+    of a test file's fit, or None): the crease loss factor is the design's ``[dynamics]
+    loss_factor`` when it states one, else that calibration's, the fit's when it has one, else
+    CAL.json ``loss_factor`` of ``cal_json`` (a malformed value is an error naming the file and key,
+    even when the design's own wins), else none here (the guess, in
     :func:`leaffab.dynamics.model.drop_model`); its range for the band (docs/model.md §9)."""
     eta = src = stderr = None
     if values is not None and result is not None:
@@ -68,6 +69,10 @@ def drop_inputs(design, values, result, *, cal_json=None, synthetic: bool, ball_
             (eta, stderr), src = loss, f"CAL.json loss_factor ({Path(cal_json).name})"
     if eta is not None and synthetic:
         src = f"{src}; SYNTHETIC data, so this value is made up"
+    if design.dynamics.loss_factor is not None:
+        # the key's default is the calibration's value: a design that states its own wins (README,
+        # the drop model's inputs); its range for the band is the guess's, no uncertainty being known
+        eta, stderr, src = float(design.dynamics.loss_factor), None, "design [dynamics] loss_factor"
     value = eta if eta is not None else design.dynamics.loss_factor
     return DropInputs(values, eta, src, _loss_range(value, stderr, synthetic), synthetic, ball_mass_g, offset_mm,
                       as_built)

@@ -134,6 +134,15 @@ def _pet_widths(springs) -> tuple[float, ...]:
     return tuple(float(springs.w_eff_mm[i]) for i in sorted(springs.perforations))
 
 
+def interval_covers(calibration) -> str:
+    """What the 95 % interval of h* (:func:`_half_width_J`) propagates, in a few words."""
+    if calibration is None:
+        return "no calibration: the design's own values, no uncertainty"
+    if calibration.spread is not None:
+        return "the pooled calibration's between-specimen spread only (a prediction interval)"
+    return "the calibration fit's standard errors only"
+
+
 def _half_width_J(design: Design, calibration: CalibrationValues, *, as_built, which: str = "min_path") -> float:
     """Half-width of the 95 % interval of dE_g, by linear propagation (central differences) of
     the calibration's uncertainty, on the laminate as cut (``as_built``: a calibration changes the

@@ -65,6 +65,7 @@ def _barrier_source(pred) -> str:
 def _headline(pred, drops, calibration, not_bistable, window=None, synthetic=False) -> tuple[str, dict | None]:
     """The report's one sentence: the drop-height range to use (docs/model.md §9) with h* beside it."""
     from leaffab.prediction.drops import agreement
+    from leaffab.prediction.threshold import interval_covers
 
     if pred is None:
         return (f"No drop triggers this design's grasp: {H.esc(not_bistable)}", None)
@@ -80,15 +81,13 @@ def _headline(pred, drops, calibration, not_bistable, window=None, synthetic=Fal
                    f" and <strong>is held up to at least {_mm(window['escape_search_limit_m'])}</strong> (no drop up "
                    "to the search limit escapes; the model is axisymmetric and cannot show a ball leaving sideways)")
                 + f" (drop model, docs/model.md §9). The quasi-static bound is h* = {_mm(pred.threshold_height_m)} "
-                f"(95 % interval {_mm(lo)} to {_mm(hi)}, from the calibration fit's standard errors only): the "
+                f"(95 % interval {_mm(lo)} to {_mm(hi)}: {interval_covers(calibration)}): the "
                 f"energy barrier alone, dE_g = {_mJ(pred.delta_E_g_J)} "
                 f"({_barrier_source(pred)}); dE_r = {_mJ(pred.delta_E_r_J)}, xi = {pred.xi:+.3f}." + flag)
     else:
         text = (f"A <strong>{pred.ball_mass_g:g} g</strong> ball dropped from at least "
                 f"<strong>h* = {_mm(pred.threshold_height_m)}</strong> triggers the grasp "
-                f"(95 % interval {_mm(lo)} to {_mm(hi)}"
-                + (", from the calibration fit's standard errors only" if calibration is not None
-                   else "; no calibration uncertainty: the design's own values")
+                f"(95 % interval {_mm(lo)} to {_mm(hi)}: {interval_covers(calibration)}"
                 + f"). Barrier to trigger dE_g = {_mJ(pred.delta_E_g_J)} ({_barrier_source(pred)}), to release "
                 f"dE_r = {_mJ(pred.delta_E_r_J)}, xi = {pred.xi:+.3f}." + flag)
     if not drops:
@@ -309,6 +308,7 @@ def _threshold_section(design, pred, calibration, drops, progress, window=None, 
 
     from leaffab.prediction.design_pet import design_pet_values
     from leaffab.prediction.egap import egap_map
+    from leaffab.prediction.threshold import interval_covers
     from leaffab.report.figures import egap_figure
 
     lo, hi = pred.threshold_height_interval_m
@@ -317,8 +317,8 @@ def _threshold_section(design, pred, calibration, drops, progress, window=None, 
         ["ball mass", f"{pred.ball_mass_g:g} g"],
         ["PET effective widths", ", ".join(f"{w:.3f} mm" for w in pred.pet_w_eff_mm) or "none"]])
     body += ("<p>h* = dE_g / (m g), g = 9.80665 m/s²: the ball reaches the plate level exactly when the leaf passes "
-             "the flat state, so all of m g h is available at the barrier (docs/model.md §6). The interval "
-             "propagates the calibration's standard errors.</p>")
+             "the flat state, so all of m g h is available at the barrier (docs/model.md §6). The 95 % interval: "
+             f"{H.esc(interval_covers(calibration))}.</p>")
     if not design.pet.creases:
         return H.Section("threshold", "Drop threshold", body), None
     progress("report: E_Gap map")
