@@ -24,6 +24,7 @@ import sys
 import warnings
 
 from leaffab import __version__
+from leaffab.commands.common import add_progress_arguments
 from leaffab.errors import Interrupted, LeaffabError
 
 COMMANDS = ("init", "build", "pattern", "landscape", "xi_map", "simulate", "shape", "inspect", "calibrate", "predict",
@@ -61,19 +62,13 @@ def build_parser() -> argparse.ArgumentParser:
         "calibration and drop-trigger prediction. Lengths in mm, angles in degrees.",
     )
     parser.add_argument("--version", action="version", version=f"leaffab {__version__}")
-    _add_progress_arguments(parser, default=False)
+    add_progress_arguments(parser, default=False)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
         importlib.import_module(f"leaffab.commands.{name}").register(sub)
     for command in sub.choices.values():  # also after the command: `leaffab build --quiet`
-        _add_progress_arguments(command, default=argparse.SUPPRESS)
+        add_progress_arguments(command)
     return parser
-
-
-def _add_progress_arguments(parser, *, default) -> None:
-    from leaffab.commands.common import add_progress_arguments
-
-    add_progress_arguments(parser, default=default)
 
 
 @contextlib.contextmanager

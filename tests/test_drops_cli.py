@@ -187,7 +187,7 @@ def test_a_key_the_fit_fits_cannot_also_be_pinned_or_swept(fitted, run_cli, tmp_
     spec = tmp_path / "spec.toml"
     spec.write_text(f'base = "{PROTOTYPE.as_posix()}"\n[grid]\n"dynamics.loss_factor" = [0.05, 0.4]\n')
     code, _, err = run_cli("sweep", spec, "-o", tmp_path / "r.csv", "--drops-fit", out)
-    assert code == 2 and err.count("\n") == 1 and "dynamics.loss_factor is swept, and the drops fit" in err
+    assert code == 2 and err.count("\n") == 1 and "swept key dynamics.loss_factor: the drops fit fit.json fits this key" in err
     assert not (tmp_path / "df").exists() and not (tmp_path / "r.csv").exists()
 
 

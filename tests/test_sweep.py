@@ -246,16 +246,23 @@ def _evaluations(log: Path) -> list[str]:
     return log.read_text().split() if log.exists() else []
 
 
-def test_a_killed_sweep_resumes_without_recomputing_finished_rows(tmp_path, base):
+def _paused_sweep(tmp_path, base, pause_at: str, *, workers: int):
+    """(spec, results, evaluations log, pause folder, environment, process) of a sweep of three rows
+    started in a subprocess that holds at ``pause_at`` until the pause folder releases it."""
     spec = write_spec(tmp_path, base, THREE)
     out = tmp_path / "r.parquet"
     log = tmp_path / "evaluations.log"
     pause = tmp_path / "pause"
     pause.mkdir()
-    env = {**os.environ, "LEAFFAB_TEST_EVALUATIONS": str(log), "LEAFFAB_TEST_PAUSE": "sweep-checkpoint",
+    env = {**os.environ, "LEAFFAB_TEST_EVALUATIONS": str(log), "LEAFFAB_TEST_PAUSE": pause_at,
            "LEAFFAB_TEST_PAUSE_DIR": str(pause)}
-    proc = subprocess.Popen([sys.executable, "-m", "leaffab.cli", "sweep", str(spec), "-o", str(out), "--workers", "1",
-                             "--batch", "1"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen([sys.executable, "-m", "leaffab.cli", "sweep", str(spec), "-o", str(out), "--workers",
+                             str(workers), "--batch", "1"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    return spec, out, log, pause, env, proc
+
+
+def test_a_killed_sweep_resumes_without_recomputing_finished_rows(tmp_path, base):
+    spec, out, log, pause, env, proc = _paused_sweep(tmp_path, base, "sweep-checkpoint", workers=1)
     try:
         deadline = time.monotonic() + 120
         while not (pause / "sweep-checkpoint").exists():  # the first row's checkpoint is on disk
@@ -316,15 +323,7 @@ def test_ctrl_c_with_a_process_pool_stops_at_once_and_keeps_the_finished_rows(tm
     """Row 2 is held mid-evaluation in its worker (a pause that is never released stands in for a
     long banded evaluation); SIGINT to the command must end it without waiting for that worker,
     end the workers, keep rows 0 and 1, and a rerun evaluates only row 2."""
-    spec = write_spec(tmp_path, base, THREE)
-    out = tmp_path / "r.parquet"
-    log = tmp_path / "evaluations.log"
-    pause = tmp_path / "pause"
-    pause.mkdir()
-    env = {**os.environ, "LEAFFAB_TEST_EVALUATIONS": str(log), "LEAFFAB_TEST_PAUSE": "sweep-evaluate-2",
-           "LEAFFAB_TEST_PAUSE_DIR": str(pause)}
-    proc = subprocess.Popen([sys.executable, "-m", "leaffab.cli", "sweep", str(spec), "-o", str(out), "--workers", "2",
-                             "--batch", "1"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    spec, out, log, pause, env, proc = _paused_sweep(tmp_path, base, "sweep-evaluate-2", workers=2)
     parts_dir = tmp_path / "r.parquet.parts"
     workers: list[int] = []
     try:

@@ -126,26 +126,17 @@ def run(args) -> int:
     # As `leaffab drop` resolves the written files: the stack's own [calibration], if it has one,
     # and the drops fit (--drops-fit, else the stack's [dynamics] drops_fit) with its values in place
     # (docs/model.md §10); each design is evaluated with them and names the fit, as tune's do.
-    from leaffab.dropfit.use import fitted_drop_inputs
+    from leaffab.dropfit.use import fitted_drop_inputs, other_ball_note
+    from leaffab.sweep.evaluate import inputs_for_keys
     from leaffab.sweep.keys import with_values
 
     fitted_base, fit = common.drops_fit(args, base)
-    if fit is not None:
-        clash = sorted(set(fix) & set(fit.values))
-        if clash:
-            raise LeaffabError(f"--fix {clash[0]}: the drops fit {fit.path.name} fits this key; leave the --fix out "
-                               "or search without the fit")
     drop_inputs = fitted_drop_inputs(inputs_from_args(SimpleNamespace(calibration=None, no_calibration=False),
                                                       fitted_base), fit)
-    if "dynamics.loss_factor" in fix:
-        # a pinned loss factor is the designs' own, not the calibration's (which would win otherwise)
-        from dataclasses import replace
-
-        drop_inputs = replace(drop_inputs, loss_factor=float(fix["dynamics.loss_factor"]),
-                              loss_source="--fix dynamics.loss_factor")
+    eval_inputs = inputs_for_keys(from_drop_inputs(drop_inputs), fix, fit=fit, where="--fix")
     cal, eta, src = drop_inputs.calibration, drop_inputs.loss_factor, drop_inputs.loss_source
-    from leaffab.dropfit.use import other_ball_note
-
+    if "dynamics.loss_factor" in fix:  # every design holds the pinned value (inputs_for_keys)
+        eta, src = float(fix["dynamics.loss_factor"]), "--fix dynamics.loss_factor"
     other_ball = other_ball_note(fit, mass, radius)
     if other_ball is not None:  # said now, before minutes of search
         import sys
@@ -192,7 +183,7 @@ def run(args) -> int:
     workers = args.workers if args.workers is not None else available_cpus()
     with Engine(workers=workers, scheduler=args.scheduler) as engine:
         evaluator = Evaluator(space=space, base_data=eval_data, base_source=str(base_path),
-                              inputs=from_drop_inputs(drop_inputs), engine=engine,
+                              inputs=eval_inputs, engine=engine,
                               drop_height_m=h, progress=common.progress(args))
         result = search(evaluator, settings, start_values=start)
 

@@ -65,7 +65,7 @@ def run(args) -> int:
     from leaffab.design import load_design
     from leaffab.dynamics.answer import inputs_from_args
     from leaffab.sweep.engine import available_cpus
-    from leaffab.sweep.evaluate import from_drop_inputs
+    from leaffab.sweep.evaluate import from_drop_inputs, inputs_for_keys
     from leaffab.sweep.run import DEFAULT_BATCH, run_sweep
     from leaffab.sweep.spec import read_spec
 
@@ -79,15 +79,8 @@ def run(args) -> int:
     from leaffab.sweep.keys import with_values
 
     fitted_base, fit = common.drops_fit(args, base)
-    if fit is not None:
-        clash = sorted(set(spec.columns) & set(fit.values))
-        if clash:
-            raise LeaffabError(f"{source}: {clash[0]} is swept, and the drops fit {fit.path.name} fits it; sweep it "
-                               "without the fit, or leave it out of the sweep")
-    inputs = from_drop_inputs(fitted_drop_inputs(inputs_from_args(args, fitted_base), fit), band=args.band)
-    if "dynamics.loss_factor" in spec.columns:
-        # a swept loss factor is each row's own, not the calibration's (which would win otherwise)
-        inputs = replace(inputs, loss_factor=None, loss_source=None)
+    inputs = inputs_for_keys(from_drop_inputs(fitted_drop_inputs(inputs_from_args(args, fitted_base), fit),
+                                              band=args.band), spec.columns, fit=fit, where=f"{source}: swept key")
     if fit is not None:
         spec = replace(spec, base_data=with_values(spec.base_data, fit.values))
     workers = args.workers if args.workers is not None else available_cpus()

@@ -170,5 +170,4 @@ def band_half_width_mm(gaps: dict[str, float], toothed: dict[str, bool], depth_m
 
 
 __all__ = ["CombLayout", "band_half_width_mm", "column_kinds", "comb_layout", "crease_cut", "crease_cut_local",
-           "state_edges",
-           "tooth_zone"]
+           "state_edges", "tooth_zone"]

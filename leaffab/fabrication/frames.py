@@ -52,16 +52,6 @@ class CreaseFrame:
     def rect(self, s0: float, s1: float, y0: float, y1: float) -> Polygon:
         return Polygon(self.to_global([s0, s1, s1, s0], [y0, y0, y1, y1]))
 
-    def rects(self, boxes) -> np.ndarray:
-        """:meth:`rect` of every (s0, s1, y0, y1) of ``boxes`` in one vectorised call: the same
-        corners (the same arithmetic as :meth:`to_global`), as an array of polygons."""
-        import shapely
-
-        b = np.asarray(boxes, dtype=float).reshape(-1, 4)
-        s = b[:, [0, 1, 1, 0]]
-        y = b[:, [2, 2, 3, 3]]
-        return shapely.polygons(self.to_global(s, y))
-
     @property
     def line(self) -> LineString:
         return LineString([self.origin, self.origin + self.length_mm * self.u])

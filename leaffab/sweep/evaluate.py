@@ -73,6 +73,25 @@ def from_drop_inputs(d, *, band: bool = False) -> Inputs:
                   loss_range=tuple(d.loss_range), synthetic=d.synthetic, fitted_ranges=tuple(d.fitted_ranges))
 
 
+def inputs_for_keys(inputs: Inputs, keys, *, fit=None, where: str) -> Inputs:
+    """``inputs`` for designs that set ``keys`` themselves (swept by ``sweep``, pinned by
+    ``design-for --fix``). A key the drops fit ``fit`` fits is refused, naming ``where`` and the key:
+    the fit's value would silently win. A set crease loss factor is each design's own
+    (docs/model.md §9), so the calibration's, which ``inputs`` would put over it, is dropped."""
+    from dataclasses import replace
+
+    from leaffab.errors import LeaffabError
+
+    if fit is not None:
+        clash = sorted(set(keys) & set(fit.values))
+        if clash:
+            raise LeaffabError(f"{where} {clash[0]}: the drops fit {fit.path.name} fits this key; leave it out, or run "
+                               "without the fit")
+    if "dynamics.loss_factor" in keys:
+        return replace(inputs, loss_factor=None, loss_source=None)
+    return inputs
+
+
 @dataclass(frozen=True)
 class Evaluation:
     """One row (SI units in the names: m, J, g, mm). ``None`` marks a value the design does not
